@@ -132,6 +132,7 @@ class Recommendation:
     speed V_n = |V| cos theta. metric : the metric set, names joined by ','; metrics : the same as a
     tuple. impact_angle_range_deg, impact_angles_deg : the angle axis; spins_rad_s : (spin_a, spin_b).
     metric_errors : every metric's worst error at the step (:class:`MetricReport`; empty without a step).
+    evaluated_steps : the steps given to ``recommend(evaluate_steps=...)``, each as a :class:`RuleResult`.
     """
 
     dt_s: float
@@ -166,6 +167,7 @@ class Recommendation:
     impact_angles_deg: tuple = (0.0,)
     spins_rad_s: tuple = (0.0, 0.0)
     metric_errors: list[MetricReport] = field(default_factory=list)
+    evaluated_steps: list[RuleResult] = field(default_factory=list)
 
     # the binding fields under their flat names (the Python API of the README)
     @property

@@ -83,7 +83,7 @@ def recommend(pairs: ContactSet | list[Pair] | Pair | None = None, *, material: 
               metric: str | list = DEFAULT_METRICS, speeds: int = 5, phases: int = 24,
               impact_angle=0.0, angles: int = DEFAULT_ANGLES, spin_a: float = 0.0, spin_b: float = 0.0,
               rules_table: bool = True, packing_depth=None, static_overlap=None,
-              coordination=None) -> Recommendation:
+              coordination=None, evaluate_steps=()) -> Recommendation:
     """The largest safe DEM time step (s) for a set of pairs, a speed range and an error target.
 
     pairs : a :class:`~demdt.model.contactset.ContactSet` (the rows are its contacts, under their
@@ -108,8 +108,12 @@ def recommend(pairs: ContactSet | list[Pair] | Pair | None = None, *, material: 
     stiffness rule, ``characteristic_velocity`` defaults to v_max (what a LIGGGHTS user would set).
     packing_depth (m) or static_overlap (m), and coordination: cap the step at a packed bed's stability
     limit (:mod:`demdt.advisor.packing`).
+    evaluate_steps : further steps (s) to evaluate on the same cases, like the rules of thumb: each
+        comes back in ``Recommendation.evaluated_steps`` (a :class:`RuleResult` named ``dt = ...``)
+        with every metric's worst error there (what ``demdt study bulk-error`` reads at each rung).
     """
     packing = PackingLoad.from_values(packing_depth, static_overlap, coordination)
+    extra_dts = [check_real("evaluate_steps", x, low=0.0) for x in np.atleast_1d(np.asarray(evaluate_steps, object))]
     lawobj = get_law(law)
     integ = get_integrator(integrator)
     metric_names = tuple(parse_metrics(metric, "metric").split(","))
@@ -232,6 +236,7 @@ def recommend(pairs: ContactSet | list[Pair] | Pair | None = None, *, material: 
     pair_rows = [_pair_row(i, labels[i], evaluators[which[i]], found[which[i]], stab[which[i]], ratios[which[i]])
                  for i in rows]
     rule_rows = _rules(evaluators, lawobj, dt, v_hi, target, bool(reports)) if rules_table else []
+    extra_rows = [_evaluated(evaluators, x, dt) for x in extra_dts]
     rec = Recommendation(
         dt_s=dt, status=status, message=message, predicted_error_percent=err_at_dt, target_error_percent=target,
         metric=metric, binding=binding, limits=limits, validity=validity,
@@ -242,7 +247,7 @@ def recommend(pairs: ContactSet | list[Pair] | Pair | None = None, *, material: 
         law=lawobj.name, integrator=integ.name, no_tension=bool(no_tension), damping=damping,
         phase=str(phase), velocity_range_m_s=(v_lo, v_hi), pairs=pair_rows, rules=rule_rows,
         metrics=metric_names, impact_angle_range_deg=(a_lo, a_hi), impact_angles_deg=tuple(map(float, angle_values)),
-        spins_rad_s=spins, metric_errors=reports)
+        spins_rad_s=spins, metric_errors=reports, evaluated_steps=extra_rows)
     if packing is None:
         return rec
     capped = apply_packing_cap(rec, packing, evaluators, list(which))
@@ -422,6 +427,14 @@ def _rules(evaluators, lawobj, dt_rec, v_hi, target, every_metric=True):
         out.append(RuleResult(name, float(dt), worst, float(dt / dt_rec) if dt_rec == dt_rec else math.nan, note,
                               each))
     return out
+
+
+def _evaluated(evaluators, dt, dt_rec) -> RuleResult:
+    """A given step evaluated like a rule of thumb: every metric's worst error, the set's worst."""
+    each = _every_metric(evaluators, dt)
+    worst = max((each[m] for m in evaluators[0].metrics if each[m] is not None), default=math.nan)
+    return RuleResult(f"dt = {dt:.4g} s", float(dt), worst, float(dt / dt_rec) if dt_rec == dt_rec else math.nan,
+                      "a given step (evaluate_steps)", each)
 
 
 def _every_metric(evaluators, dt) -> dict:

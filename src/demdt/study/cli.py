@@ -1,7 +1,9 @@
 """``demdt study NAME [--out DIR] [--quick] [--json]``: run a study and write its report.
 
-Studies (:data:`STUDIES`): ``paper`` (Ghasemi, Mousavi & Banisi 2014, :mod:`demdt.study.ghasemi`)
-and ``chung-ooi`` (Chung & Ooi 2011's benchmark suite, :mod:`demdt.study.chung_ooi`).
+Studies (:data:`STUDIES`): ``paper`` (Ghasemi, Mousavi & Banisi 2014, :mod:`demdt.study.ghasemi`),
+``chung-ooi`` (Chung & Ooi 2011's benchmark suite, :mod:`demdt.study.chung_ooi`) and ``bulk-error``
+(which binary-collision metric predicts the bulk error of the ``demdt verify`` cases in LIGGGHTS,
+:mod:`demdt.study.bulk_error`; ``--jobs`` runs at a time, ``--cache DIR`` keeps the runs).
 :mod:`demdt.cli` imports this module to build its parser, so nothing heavy is imported here
 until :func:`run` is called.
 """
@@ -16,7 +18,10 @@ STUDIES = {
     # name: (study module, its function, report module, default output directory)
     "paper": (".ghasemi", "paper", ".report", "demdt-paper-study"),
     "chung-ooi": (".chung_ooi", "suite", ".chung_ooi_report", "demdt-chung-ooi-study"),
+    "bulk-error": (".bulk_error", "study", ".bulk_error_report", "demdt-bulk-error-study"),
 }
+RUNS_ENGINE = ("bulk-error",)
+"""The studies that run LIGGGHTS and so take ``--jobs`` and ``--cache``."""
 
 
 def configure_parser(p) -> None:
@@ -27,12 +32,18 @@ def configure_parser(p) -> None:
                      "the abstract and conclusions, for forward Euler (the paper), velocity Verlet and symplectic "
                      "Euler. 'chung-ooi': Chung & Ooi's (2011) eight benchmark impacts at dt -> 0 against their closed "
                      "forms, then each test's error against dt for every integrator with demdt's recommended step. "
+                     "'bulk-error': the verify cases (drum, hopper, bed) run in LIGGGHTS at a ladder of steps, "
+                     "against every binary-collision metric's error at those steps (about 15 min on 2 cores). "
                      "Writes report.html (self-contained), PNG figures and CSV data.")
     p.add_argument("name", choices=list(STUDIES), help="the study to run: " + ", ".join(STUDIES))
     p.add_argument("--out", default=None, metavar="DIR",
                    help="output directory (created if missing; default ./demdt-NAME-study)")
     p.add_argument("--quick", action="store_true", help="coarse grids (a few seconds; for tests and a first look)")
     p.add_argument("--json", action="store_true", help="print a JSON summary (claims, files, timings) on stdout")
+    p.add_argument("--jobs", default="1", metavar="N",
+                   help="bulk-error only: LIGGGHTS runs at a time (default 1)")
+    p.add_argument("--cache", default=None, metavar="DIR",
+                   help="bulk-error only: keep each LIGGGHTS run in DIR and reuse it when the case and step match")
 
 
 def run(args) -> int:
@@ -41,20 +52,32 @@ def run(args) -> int:
     from pathlib import Path
 
     from ..errors import DemdtInputError, check_choice
+    from ..model.options import parse_count
 
     check_choice("study", args.name, STUDIES)
     study_module, study_function, report_module, default_out = STUDIES[args.name]
     out_arg = default_out if args.out is None else args.out
     out_dir = Path(out_arg)
-    try:  # fail before the study runs, not after
-        out_dir.mkdir(parents=True, exist_ok=True)
-        probe = out_dir / ".demdt-write-test"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as exc:
-        raise DemdtInputError("--out", str(out_arg), f"cannot write there ({exc.strerror or exc})") from None
+    extra = {}
+    if args.name in RUNS_ENGINE:
+        extra = dict(jobs=parse_count(args.jobs, "--jobs", 1, 64), cache_dir=args.cache,
+                     progress=None if args.json else (lambda text: print(text, flush=True)))
+    elif args.jobs != "1" or args.cache is not None:
+        raise DemdtInputError("--jobs" if args.jobs != "1" else "--cache", args.jobs if args.jobs != "1" else args.cache,
+                              f"only the studies that run LIGGGHTS take it: {', '.join(RUNS_ENGINE)}")
+    for flag, where in (("--out", out_arg), ("--cache", args.cache)):
+        if where is None:
+            continue
+        try:  # fail before the study runs, not after
+            Path(where).mkdir(parents=True, exist_ok=True)
+            probe = Path(where) / ".demdt-write-test"
+            probe.write_text("")
+            probe.unlink()
+        except OSError as exc:
+            raise DemdtInputError(flag, str(where), f"cannot write there ({exc.strerror or exc})") from None
     t0 = time.perf_counter()
-    study = getattr(importlib.import_module(study_module, __package__), study_function)(quick=bool(args.quick))
+    study = getattr(importlib.import_module(study_module, __package__), study_function)(quick=bool(args.quick),
+                                                                                        **extra)
     files = importlib.import_module(report_module, __package__).write_report(study, out_arg)
     elapsed = time.perf_counter() - t0
     summary = _SUMMARIES[args.name]
@@ -106,7 +129,22 @@ def _chung_ooi_summary(study, args) -> dict:
     return {}
 
 
-_SUMMARIES = {"paper": _paper_summary, "chung-ooi": _chung_ooi_summary}
+def _bulk_error_summary(study, args) -> dict:
+    """Per metric: how many rungs its best threshold misplaces, and the bulk/metric error ratio."""
+    sep = study.separation.merge(study.tracking, on="metric")
+    if args is None:
+        return dict(rungs=json.loads(study.rungs.to_json(orient="records")),
+                    metrics=json.loads(sep.to_json(orient="records")))
+    n = int((study.rungs.verdict != "reference").sum())
+    print(f"demdt study bulk-error{' (quick)' if args.quick else ''}: {n} rungs of "
+          f"{', '.join(dict.fromkeys(study.rungs.case))} against t_c/50")
+    print(f"{'metric':<24}  {'misplaced':>9}  {'threshold %':>11}  {'bulk/metric':>11}")
+    for _, r in sep.iterrows():
+        print(f"{r.metric:<24}  {_num(r.misclassified):>9}  {_num(r.threshold_percent):>11}  {_num(r.median_ratio):>11}")
+    return {}
+
+
+_SUMMARIES = {"paper": _paper_summary, "chung-ooi": _chung_ooi_summary, "bulk-error": _bulk_error_summary}
 
 
 def _num(x) -> str:
