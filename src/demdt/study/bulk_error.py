@@ -64,8 +64,9 @@ SEVERE = "severe"
 
 @dataclass(frozen=True)
 class BulkErrorStudy:
-    """rungs : one row per case and rung (step, status, verdict, largest |z| and |relative difference|
-    over the judged observables, every metric's error in %); observed : one row per rung and observable;
+    """rungs : one row per case and rung (step, its ratio to t_c and to the binary collision's stability
+    limit, status, verdict, largest |z| and |relative difference| over the judged observables, every
+    metric's error in %); observed : one row per rung and observable;
     separation, tracking : per metric (module doc); settings, timings : what was run."""
 
     rungs: pd.DataFrame
@@ -139,17 +140,18 @@ def run_case(name: str, factors, rayleigh: bool, quick: bool, cache_dir, jobs: i
     return case, ladder, runs
 
 
-def _metric_errors(case, ladder: Ladder) -> list[dict]:
-    """Every metric's worst error (%) at each rung's step, on the angle axis (module doc)."""
+def _metric_errors(case, ladder: Ladder) -> tuple[list[dict], float]:
+    """Every metric's worst error (%) at each rung's step, on the angle axis (module doc), and the
+    binary-collision stability limit (s) there (the tangential-rotational mode included)."""
     rec = recommend(case.contacts(), velocity=case.speed_range(), impact_angle=DEFAULT_ANGLE_RANGE,
                     evaluate_steps=[r.time_step for r in ladder.rungs])
-    return [e.metric_errors_percent for e in rec.evaluated_steps]
+    return [e.metric_errors_percent for e in rec.evaluated_steps], rec.stability_limit_s
 
 
 def _rows(name, case, ladder, runs):
     observed = compare(runs, ladder, tuple(case.observables), getattr(case, "startup_fraction",
                                                                       DEFAULT_STARTUP_FRACTION))
-    errors = _metric_errors(case, ladder)
+    errors, t_stab = _metric_errors(case, ladder)
     t_c = ladder.reference.time_step * 50.0
     rungs, obs = [], []
     for rung, err in zip(ladder.rungs, errors):
@@ -162,7 +164,7 @@ def _rows(name, case, ladder, runs):
         verdict = ("reference" if rung.reference else SEVERE if not run.ok else
                    "differs" if z > SIGNIFICANCE else "holds")
         rungs.append(dict(case=name, rung=rung.role, dt_s=rung.time_step, dt_over_demdt=rung.fraction_of_recommended,
-                          dt_over_tc=rung.time_step / t_c, status=run.status, message=run.message,
+                          dt_over_tc=rung.time_step / t_c, dt_over_stability=rung.time_step / t_stab, status=run.status, message=run.message,
                           wall_time_s=run.wall_time_s, steps=ladder.steps(rung), verdict=verdict, max_abs_z=z,
                           max_abs_relative_difference=rel,
                           **{f"err_{m}": (np.nan if e is None else e) for m, e in err.items()}))

@@ -111,7 +111,7 @@ def write_report(study, out_dir) -> dict:
         df.to_csv(out / f"{tname}.csv", index=False)
         csvs.append(str(out / f"{tname}.csv"))
     (out / "settings.json").write_text(json.dumps(dict(settings=study.settings, timings=study.timings), indent=2))
-    rung_cols = ["case", "rung", "dt_s", "dt_over_tc", "steps", "wall_time_s", "status", "verdict", "max_abs_z",
+    rung_cols = ["case", "rung", "dt_s", "dt_over_tc", "dt_over_stability", "steps", "wall_time_s", "status", "verdict", "max_abs_z",
                  "max_abs_relative_difference"] + [f"err_{m}" for m in M.METRICS]
     html = render("bulk_error.html.j2", settings=study.settings, timings=study.timings,
                   rungs=_table(study.rungs, rung_cols), separation=_table(study.separation),
