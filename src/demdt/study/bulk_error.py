@@ -42,18 +42,21 @@ from ..model.options import DEFAULT_ANGLE_RANGE
 from ..verify.case import CaseRun
 from ..verify.cases import get_case
 from ..verify.ladder import SIGNIFICANCE, TC50_RULE, RAYLEIGH_RULE, Ladder, Rung, build_ladder, compare
+from ..verify.runner import DEFAULT_TIMEOUT
 from ..verify.stats import DEFAULT_STARTUP_FRACTION
 
 PLANS = {
-    # case: (factors of demdt's step, whether EDEM's 20 % Rayleigh is run); the reference is t_c/50
-    "drum": ((0.5, 1.0, 1.5, 2.0, 2.5), True),
-    "hopper": ((0.5, 1.0, 1.25, 1.5), True),
-    "bed": ((0.5, 0.6, 0.75, 1.0), True),
+    # case: (factors of demdt's step, whether EDEM's 20 % Rayleigh is run, simulated time in s or None for
+    # the case's default); the reference is t_c/50
+    "drum": ((0.5, 1.0, 1.5, 2.0, 2.5), True, 6.0),
+    "hopper": ((0.5, 1.0, 1.25, 1.5), True, None),
+    "bed": ((0.5, 0.6, 0.75, 1.0), True, None),
 }
-"""The rungs of each case. Drum: up to 2.5x (2x is stable there, with KE_rot 25 % off in ``verify``);
-hopper: to 1.5x (2x loses beads while the silo fills); bed: 0.5-1x around its measured packing
+"""The rungs of each case. Drum: up to 2.5x (2x is stable there, with KE_rot 25 % off in ``verify``),
+6 s simulated (``verify``'s 2 s x 3: the error bars shrink by sqrt 3 and the blocks outgrow the lifter
+period); hopper: to 1.5x (2x loses beads while the silo fills); bed: 0.5-1x around its measured packing
 stability limit, 0.75x (docs/packing.md)."""
-QUICK_PLANS = {"bed": ((0.5, 1.0), False)}
+QUICK_PLANS = {"bed": ((0.5, 1.0), False, None)}
 """``--quick`` (the test): the bed's short run at demdt's step and half of it, against t_c/50."""
 JUDGED = {"drum": ("torque", "ke_trans", "ke_rot"), "hopper": ("mass_flow_rate", "ke_trans", "ke_rot"),
           "bed": ("packing_fraction", "coordination")}
@@ -65,8 +68,9 @@ SEVERE = "severe"
 @dataclass(frozen=True)
 class BulkErrorStudy:
     """rungs : one row per case and rung (step, its ratio to t_c and to the binary collision's stability
-    limit, status, verdict, largest |z| and |relative difference| over the judged observables, every
-    metric's error in %); observed : one row per rung and observable;
+    limit, status, verdict, largest |z| and |relative difference| over the judged observables, and the noise
+    floor of the observable with that largest difference (SIGNIFICANCE combined standard errors over
+    |reference|), every metric's error in %); observed : one row per rung and observable;
     separation, tracking : per metric (module doc); settings, timings : what was run."""
 
     rungs: pd.DataFrame
@@ -80,9 +84,10 @@ class BulkErrorStudy:
         return dict(rungs=self.rungs, observed=self.observed, separation=self.separation, tracking=self.tracking)
 
 
-def _ladder(case, factors, rayleigh: bool, quick: bool) -> Ladder:
+def _ladder(case, factors, rayleigh: bool, quick: bool, simulated_time) -> Ladder:
     """The study's ladder of ``case``: verify's recommendation and reference, at the study's factors."""
-    base = build_ladder(case, quick=False, simulated_time=case.default_time(quick))
+    base = build_ladder(case, quick=False,
+                        simulated_time=case.default_time(quick) if simulated_time is None else simulated_time)
     rec = base.recommendation
     rules = {r.name: r.dt_s for r in rec.rules}
     rungs = [Rung(f"{f:g}x", f * rec.dt_s, True, False, f) for f in factors]
@@ -115,10 +120,11 @@ def load_run(path: Path) -> CaseRun:
         return CaseRun(time=z["time"], series=series, **meta)
 
 
-def run_case(name: str, factors, rayleigh: bool, quick: bool, cache_dir, jobs: int, progress=None):
-    """(ladder, {role: CaseRun}) of one case, from the cache where the run is there."""
+def run_case(name: str, plan, quick: bool, cache_dir, jobs: int, progress=None):
+    """(case, ladder, {role: CaseRun}) of one case at its ``plan`` (a :data:`PLANS` value), from the cache
+    where the run is there."""
     case = get_case(name)
-    ladder = _ladder(case, factors, rayleigh, quick)
+    ladder = _ladder(case, *plan[:2], quick, plan[2])
     cache = None if cache_dir is None else Path(cache_dir)
     if cache is not None:
         cache.mkdir(parents=True, exist_ok=True)
@@ -127,7 +133,7 @@ def run_case(name: str, factors, rayleigh: bool, quick: bool, cache_dir, jobs: i
         path = None if cache is None else cache / f"{name}-{_key(case, rung.time_step, ladder.simulated_time)}.npz"
         if path is not None and path.exists():
             return load_run(path)
-        run = case.run(rung.time_step, ladder.simulated_time)
+        run = case.run(rung.time_step, ladder.simulated_time, timeout=DEFAULT_TIMEOUT)
         if path is not None and run.status != "timed-out":
             save_run(path, run)
         if progress is not None:
@@ -159,14 +165,19 @@ def _rows(name, case, ladder, runs):
         rows = {o.name: o for o in observed.get(rung.role, ())}
         judged = [rows[n] for n in JUDGED[name] if n in rows]
         z = max((abs(o.z) for o in judged if math.isfinite(o.z)), default=math.nan)
-        rel = max((abs(o.relative_difference) for o in judged if math.isfinite(o.relative_difference)),
-                  default=math.nan)
+        finite = [o for o in judged if math.isfinite(o.relative_difference) and math.isfinite(o.z)]
+        top = max(finite, key=lambda o: abs(o.relative_difference), default=None)
+        rel = abs(top.relative_difference) if top is not None else math.nan
+        # the noise floor of that observable: SIGNIFICANCE combined standard errors over |reference|
+        # (sigma_c / |ref| = |relative difference| / |z|)
+        noise = SIGNIFICANCE * rel / abs(top.z) if top is not None and top.z != 0 else math.nan
         verdict = ("reference" if rung.reference else SEVERE if not run.ok else
                    "differs" if z > SIGNIFICANCE else "holds")
         rungs.append(dict(case=name, rung=rung.role, dt_s=rung.time_step, dt_over_demdt=rung.fraction_of_recommended,
                           dt_over_tc=rung.time_step / t_c, dt_over_stability=rung.time_step / t_stab, status=run.status, message=run.message,
                           wall_time_s=run.wall_time_s, steps=ladder.steps(rung), verdict=verdict, max_abs_z=z,
-                          max_abs_relative_difference=rel,
+                          max_abs_relative_difference=rel, relative_noise_floor=noise,
+                          largest_difference_in=top.name if top is not None else "",
                           **{f"err_{m}": (np.nan if e is None else e) for m, e in err.items()}))
         for o in rows.values():
             obs.append(dict(case=name, rung=rung.role, dt_s=rung.time_step, observable=o.name,
@@ -222,16 +233,17 @@ def study(quick: bool = False, cache_dir=None, jobs: int = 1, progress=None) -> 
     plans = QUICK_PLANS if quick else PLANS
     t0 = time.perf_counter()
     rungs, obs, timings = [], [], {}
-    for name, (factors, rayleigh) in plans.items():
+    for name, plan in plans.items():
         t1 = time.perf_counter()
-        case, ladder, runs = run_case(name, factors, rayleigh, quick, cache_dir, jobs, progress)
+        case, ladder, runs = run_case(name, plan, quick, cache_dir, jobs, progress)
         r, o = _rows(name, case, ladder, runs)
         rungs += r
         obs += o
         timings[f"{name}_s"] = time.perf_counter() - t1
     timings["total_s"] = time.perf_counter() - t0
     rdf = pd.DataFrame(rungs)
-    settings = dict(quick=quick, plans={k: dict(factors=list(f), rayleigh=ray) for k, (f, ray) in plans.items()},
+    settings = dict(quick=quick, plans={k: dict(factors=list(f), rayleigh=ray, simulated_time_s=t)
+                                        for k, (f, ray, t) in plans.items()},
                     significance=SIGNIFICANCE, judged={k: list(v) for k, v in JUDGED.items() if k in plans},
                     impact_angle_range_deg=list(DEFAULT_ANGLE_RANGE), metrics=list(M.METRICS))
     return BulkErrorStudy(rdf, pd.DataFrame(obs), separation(rdf), tracking(rdf), settings, timings)

@@ -72,18 +72,22 @@ def _fig_dt(plt, study):
         ok = g.verdict != B.SEVERE
         ax.plot(g.dt_over_tc[ok], 100 * g.max_abs_relative_difference[ok], "k-o", lw=2, ms=5,
                 label="bulk: largest |relative difference| (%)")
+        ax.fill_between(g.dt_over_tc[ok], 1e-3, 100 * g.relative_noise_floor[ok], color="0.6", alpha=0.3,
+                        label=f"its noise: {SIGNIFICANCE:g} sigma (%)")
         for x in g.dt_over_tc[~ok]:
             ax.axvline(x, color="k", lw=1.5, ls="-.", label="bulk run not ok" if x == g.dt_over_tc[~ok].iloc[0] else None)
         for i, m in enumerate(shown):
             ax.plot(g.dt_over_tc, g[f"err_{m}"], ls="--", marker=".", color=f"C{i}", label=f"{m} error (%)")
         ax.set_xscale("log")
         ax.set_yscale("log")
+        ax.xaxis.set_minor_formatter(plt.NullFormatter())
+        ax.set_ylim(bottom=0.1)
         ax.set_xlabel("dt / t_c (t_c at the top speed)")
         ax.set_title(case, fontsize=10)
         ax.legend(fontsize=7)
     fig.tight_layout()
-    return fig, r[["case", "rung", "dt_over_tc", "verdict", "max_abs_relative_difference"] +
-                  [f"err_{m}" for m in shown]]
+    return fig, r[["case", "rung", "dt_over_tc", "verdict", "max_abs_relative_difference", "largest_difference_in",
+                  "relative_noise_floor"] + [f"err_{m}" for m in shown]]
 
 
 def write_report(study, out_dir) -> dict:
@@ -112,7 +116,7 @@ def write_report(study, out_dir) -> dict:
         csvs.append(str(out / f"{tname}.csv"))
     (out / "settings.json").write_text(json.dumps(dict(settings=study.settings, timings=study.timings), indent=2))
     rung_cols = ["case", "rung", "dt_s", "dt_over_tc", "dt_over_stability", "steps", "wall_time_s", "status", "verdict", "max_abs_z",
-                 "max_abs_relative_difference"] + [f"err_{m}" for m in M.METRICS]
+                 "max_abs_relative_difference", "largest_difference_in", "relative_noise_floor"] + [f"err_{m}" for m in M.METRICS]
     html = render("bulk_error.html.j2", settings=study.settings, timings=study.timings,
                   rungs=_table(study.rungs, rung_cols), separation=_table(study.separation),
                   tracking=_table(study.tracking), figures=sections, table_names=list(study.tables()),
