@@ -130,7 +130,7 @@ def apply_packing_cap(rec, load: PackingLoad, evaluators, which):
 
     evaluators : the distinct pairs' evaluators of :func:`demdt.advisor.search.recommend` (``pair``,
     ``law``, ``constants.damping_ratio``, ``robust_error(dt)``); which[i] : the distinct pair of row i."""
-    if any(ev.law.name != "hertz-mindlin" for ev in evaluators):
+    if any(ev.law.tangential_stiffness_ratio is not None for ev in evaluators):  # k_t a chosen multiple of k_n
         raise DemdtInputError("packing", load.describe(), "the packing cap takes the Hertz-Mindlin law only "
                               "(the linear law's tangential stiffness is not modelled yet)")
     bodies = {k: body_estimate(ev.pair, ev.constants.damping_ratio, load)

@@ -140,7 +140,7 @@ def recommend(pairs: ContactSet | list[Pair] | Pair | None = None, *, material: 
         if not pair_list or not all(isinstance(p, Pair) for p in pair_list):
             raise DemdtInputError("pairs", pairs, "expected a demdt.Pair or a non-empty list of them")
         labels = [p.label for p in pair_list]
-    if characteristic_velocity is None and lawobj.name == "linear" and stiffness is None and stiffness_rule == "liggghts":
+    if characteristic_velocity is None and lawobj.speed_dependent_constants(stiffness, stiffness_rule):
         characteristic_velocity = v_hi
     speed_values = np.geomspace(v_lo, v_hi, n_speeds) if n_speeds > 1 and v_hi > v_lo else np.array([v_hi])
     opts = dict(law=lawobj.name, stiffness=stiffness, stiffness_rule=stiffness_rule,

@@ -34,8 +34,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass, field, replace
 
 from ..errors import DemdtInputError, check_choice, check_real
-from ..laws import damping_ratio_from_restitution, get_law, hertz, linear
-from ..laws.tangential import LINEAR_STIFFNESS_RATIO
+from ..laws import damping_ratio_from_restitution, get_law, linear
 from ..model.pair import Pair
 
 STATUS_OK = "ok"
@@ -150,9 +149,10 @@ class EngineResult:
 class CollisionSetup:
     """Everything an adapter needs to write its input, computed once from demdt's inputs.
 
-    Positions/velocities follow demdt's kernel exactly; ``stiffness`` is the linear K (N/m)
-    actually used (given, or LIGGGHTS' rule from the characteristic velocity); ``damping`` is
-    the linear C = 2 zeta sqrt(m* K) (N s/m), nan for Hertz.
+    Positions/velocities follow demdt's kernel exactly; ``stiffness`` is the K (N/m) actually used
+    by a law that takes one (:attr:`demdt.laws.LinearLaw.takes_stiffness`: given, or LIGGGHTS' rule
+    from the characteristic velocity), None for Hertz; ``damping`` is that law's dashpot
+    C = 2 zeta sqrt(m* K) (N s/m, :func:`demdt.laws.linear.damping_coefficient`), nan for Hertz.
 
     Oblique (``friction`` not None): ``tangential_velocity`` u = v_a,y - v_b,y (m/s) split into
     ``vy_a``, ``vy_b`` like the normal velocity; ``spin_a``, ``spin_b`` (rad/s about +z);
@@ -190,6 +190,12 @@ class CollisionSetup:
     @property
     def is_wall(self) -> bool:
         return self.pair.is_wall
+
+    @property
+    def uses_characteristic_velocity(self) -> bool:
+        """True when the engine forms the stiffness by LIGGGHTS' hooke rule at ``characteristic_velocity``
+        (a law that takes a stiffness, none given)."""
+        return get_law(self.law).takes_stiffness and not self.stiffness_given
 
     @property
     def oblique(self) -> bool:
@@ -236,14 +242,11 @@ def liggghts_hooke_stiffness(pair: Pair, characteristic_velocity: float) -> floa
 
 
 def estimate_contact_time(pair: Pair, law: str, velocity: float, stiffness: float | None) -> float:
-    """Rough duration of the (damped) contact (s), only to size the number of steps."""
+    """Rough duration of the (damped) contact (s), only to size the number of steps: the law's undamped
+    duration (:meth:`~demdt.laws.LinearLaw.undamped_contact_time`) over sqrt(1 - zeta^2)."""
     z = damping_ratio_from_restitution(pair.restitution)
     damp_factor = 1.0 / math.sqrt(max(1.0 - z * z, 0.05))
-    m = pair.effective_mass
-    if law == "linear":
-        return linear.contact_time(m, stiffness, 0.0) * damp_factor
-    k_h = hertz.hertz_coefficient(pair.effective_youngs_modulus, pair.effective_radius)
-    return hertz.contact_time(m, k_h, velocity) * damp_factor
+    return get_law(law).undamped_contact_time(pair, velocity, stiffness) * damp_factor
 
 
 def make_setup(pair: Pair, law: str, velocity: float, dt: float, *, stiffness: float | None = None,
@@ -260,7 +263,8 @@ def make_setup(pair: Pair, law: str, velocity: float, dt: float, *, stiffness: f
     """
     if not isinstance(pair, Pair):
         raise DemdtInputError("pair", pair, "expected a demdt.Pair")
-    law = get_law(law).name
+    lawobj = get_law(law)
+    law = lawobj.name
     v = check_real("velocity", velocity, low=0.0)
     dt = check_real("dt", dt, low=0.0)
     gap = check_real("initial_gap", initial_gap, low=0.0, low_open=False)
@@ -270,11 +274,12 @@ def make_setup(pair: Pair, law: str, velocity: float, dt: float, *, stiffness: f
     vc = v if characteristic_velocity is None else check_real("characteristic_velocity",
                                                               characteristic_velocity, low=0.0)
     given = stiffness is not None
-    k = None
-    if law == "linear":
-        k = check_real("stiffness", stiffness, low=0.0) if given else liggghts_hooke_stiffness(pair, vc)
-    elif given:
+    if given and not lawobj.takes_stiffness:
         raise DemdtInputError("stiffness", stiffness, "only the linear law takes a stiffness")
+    # the K and C = 2 zeta sqrt(m* K) of a law that takes a stiffness (given, or LIGGGHTS' rule at vc)
+    normal = lawobj.constants(pair, no_tension=bool(no_tension), stiffness=stiffness,
+                              characteristic_velocity=vc) if lawobj.takes_stiffness else None
+    k = None if normal is None else normal.stiffness
     if steps is not None:
         if isinstance(steps, bool) or int(steps) != steps or steps < 1:
             raise DemdtInputError("steps", steps, "expected a positive integer")
@@ -292,7 +297,7 @@ def make_setup(pair: Pair, law: str, velocity: float, dt: float, *, stiffness: f
     else:
         xb = pair.radius_a + pair.radius_b + gap
     z = damping_ratio_from_restitution(e)
-    c = 2.0 * z * math.sqrt(pair.effective_mass * k) if law == "linear" else math.nan
+    c = math.nan if normal is None else normal.damping
     return CollisionSetup(pair=pair, law=law, velocity=v, dt=dt, stiffness=k, stiffness_given=given,
                           characteristic_velocity=vc, no_tension=bool(no_tension), initial_gap=gap,
                           steps=n, steps_given=steps is not None, x_a=0.0, x_b=xb, v_a=va, v_b=vb,
@@ -314,7 +319,7 @@ def _oblique_inputs(pair: Pair, law: str, friction, u, spin_a, spin_b, damping_o
     if pair.is_wall and wb != 0.0:
         raise DemdtInputError("spin_b", spin_b, "must be 0 for a sphere-wall pair: walls do not rotate")
     if ratio is not None:
-        if law != "linear":
+        if get_law(law).tangential_stiffness_ratio is None:
             raise DemdtInputError("tangential_stiffness_ratio", ratio,
                                   "applies to the linear law; Mindlin uses k_t = 8 G* sqrt(R* delta)")
         ratio = check_real("tangential_stiffness_ratio", ratio, low=0.0)
@@ -389,11 +394,13 @@ class Engine(ABC):
 
     def tangential_stiffness_ratio(self, setup: CollisionSetup) -> float | None:
         """k_t/K the engine applies in the linear law of an oblique ``setup`` (None for Hertz or
-        head-on): the requested ratio, default demdt's 2/7; adapters whose engine rounds it override."""
-        if not setup.oblique or setup.law != "linear":
+        head-on): the requested ratio, default the law's (:attr:`demdt.laws.LinearLaw.tangential_stiffness_ratio`,
+        2/7); adapters whose engine rounds it override."""
+        default = get_law(setup.law).tangential_stiffness_ratio
+        if not setup.oblique or default is None:
             return None
         ratio = setup.tangential_stiffness_ratio
-        return LINEAR_STIFFNESS_RATIO if ratio is None else ratio
+        return default if ratio is None else ratio
 
     def wall_touching(self, pair: Pair, law: str) -> TouchingContact | None:
         """The touching quirk (:class:`TouchingContact`) where it applies to this pair and law, else None."""

@@ -39,6 +39,7 @@ import subprocess
 import sys
 import time
 
+from ..laws import get_law
 from .base import CollisionSetup, Engine, EngineTraits, RawRun, g17
 
 INSTALL_HINT = "pip install lammps==2025.7.22.4.0 mpich  (the LAMMPS Python module and the MPI library it links)"
@@ -190,13 +191,10 @@ class LammpsEngine(Engine):
 
     # -- script -------------------------------------------------------------------------
     def model_args(self, s: CollisionSetup) -> str:
-        """The granular model keywords shared by pair_coeff and fix wall/gran."""
-        p = s.pair
-        e = g17(p.restitution)
-        if s.law == "hertz-mindlin":
-            normal = f"hertz/material {g17(2.0 * p.effective_youngs_modulus)} {e} 0.0"
-        else:
-            normal = f"hooke {g17(s.stiffness)} {e}"
+        """The granular model keywords shared by pair_coeff and fix wall/gran: the law's normal model
+        (:attr:`demdt.laws.LinearLaw.lammps_normal` and its coefficients), tangential, damping, limit."""
+        law = get_law(s.law)
+        normal = " ".join([law.lammps_normal] + [g17(x) for x in law.lammps_normal_coefficients(s.pair, s.stiffness)])
         args = f"{normal} {self.tangential_args(s)} damping coeff_restitution"
         return args + (" " + self.traits.no_tension if s.no_tension else "")
 
@@ -205,10 +203,9 @@ class LammpsEngine(Engine):
         if not s.oblique:
             return "tangential linear_history 0.0 0.0 0.0"
         x_gamma = "1.0" if s.tangential_damping else "0.0"
-        if s.law == "hertz-mindlin":
-            return f"tangential mindlin {g17(8.0 * s.pair.effective_shear_modulus)} {x_gamma} {g17(s.friction)}"
-        kt = self.tangential_stiffness_ratio(s) * s.stiffness
-        return f"tangential linear_history {g17(kt)} {x_gamma} {g17(s.friction)}"
+        law = get_law(s.law)
+        kt = law.lammps_tangential_stiffness(s.pair, s.stiffness, self.tangential_stiffness_ratio(s))
+        return f"tangential {law.lammps_tangential} {g17(kt)} {x_gamma} {g17(s.friction)}"
 
     def script(self, s: CollisionSetup) -> str:
         """Everything up to (not including) the ``run`` command."""

@@ -32,6 +32,7 @@ import tempfile
 import time
 
 from ..errors import DemdtInputError
+from ..laws import get_law
 from ..laws.tangential import LINEAR_STIFFNESS_RATIO
 from .base import CollisionSetup, Engine, EngineTraits, RawRun, TouchingContact, g17
 
@@ -113,26 +114,23 @@ class LiggghtsEngine(Engine):
         """k_t/K the engine applies in the linear law of ``s`` (None for Hertz or head-on): the
         given ratio with a given stiffness (``kt`` = ratio K), else 1 (``model hooke``) or
         :data:`KT_TO_KN_USER` for a requested 2/7 (``ktToKnUser on``)."""
-        if not s.oblique or s.law != "linear":
-            return None
-        ratio = LINEAR_STIFFNESS_RATIO if s.tangential_stiffness_ratio is None else s.tangential_stiffness_ratio
-        if s.stiffness_given:
+        ratio = super().tangential_stiffness_ratio(s)
+        if ratio is None or s.stiffness_given:
             return ratio
         return 1.0 if ratio == 1.0 else KT_TO_KN_USER
 
     def _model_args(self, s: CollisionSetup) -> tuple[str, str]:
         """(model selection, settings). A pair style takes both in a row; fix wall/gran wants
-        the settings after its own keywords (fix_wall_gran.cpp hands the rest to settings())."""
+        the settings after its own keywords (fix_wall_gran.cpp hands the rest to settings()). The model is
+        the law's (:meth:`demdt.laws.LinearLaw.liggghts_model_for`)."""
         settings = f"limitForce {'on' if s.no_tension else 'off'}"
         if s.oblique:
             settings = f"tangential_damping {'on' if s.tangential_damping else 'off'} " + settings
-            if s.law == "linear" and not s.stiffness_given and self.tangential_stiffness_ratio(s) != 1.0:
+            if not s.stiffness_given and self.tangential_stiffness_ratio(s) == KT_TO_KN_USER:
                 settings += " ktToKnUser on"
-        if s.law == "hertz-mindlin":
-            return "model hertz tangential history", settings
         if s.stiffness_given:
-            return "model hooke/stiffness tangential history", "absolute_damping on " + settings
-        return "model hooke tangential history", settings
+            settings = "absolute_damping on " + settings
+        return f"model {get_law(s.law).liggghts_model_for(s.stiffness_given)} tangential history", settings
 
     def script(self, s: CollisionSetup, dump_file: str = "final.dump") -> str:
         p = s.pair
@@ -164,18 +162,17 @@ class LiggghtsEngine(Engine):
             f"fix m3 all property/global coefficientRestitution peratomtypepair 2 {e} {e} {e} {e}",
             f"fix m4 all property/global coefficientFriction peratomtypepair 2 {mu} {mu} {mu} {mu}",
         ]
-        if s.law == "linear":
-            if s.stiffness_given:
-                k, c = g17(s.stiffness), g17(s.damping)
-                kt = g17(self.tangential_stiffness_ratio(s) * s.stiffness) if s.oblique else k
-                lines += [
-                    f"fix m5 all property/global kn peratomtypepair 2 {k} {k} {k} {k}",
-                    f"fix m6 all property/global kt peratomtypepair 2 {kt} {kt} {kt} {kt}",
-                    f"fix m7 all property/global gamman_abs peratomtypepair 2 {c} {c} {c} {c}",
-                    f"fix m8 all property/global gammat_abs peratomtypepair 2 {c} {c} {c} {c}",
-                ]
-            else:
-                lines.append(f"fix m5 all property/global characteristicVelocity scalar {g17(s.characteristic_velocity)}")
+        if s.stiffness_given:  # model hooke/stiffness
+            k, c = g17(s.stiffness), g17(s.damping)
+            kt = g17(self.tangential_stiffness_ratio(s) * s.stiffness) if s.oblique else k
+            lines += [
+                f"fix m5 all property/global kn peratomtypepair 2 {k} {k} {k} {k}",
+                f"fix m6 all property/global kt peratomtypepair 2 {kt} {kt} {kt} {kt}",
+                f"fix m7 all property/global gamman_abs peratomtypepair 2 {c} {c} {c} {c}",
+                f"fix m8 all property/global gammat_abs peratomtypepair 2 {c} {c} {c} {c}",
+            ]
+        elif s.uses_characteristic_velocity:  # model hooke
+            lines.append(f"fix m5 all property/global characteristicVelocity scalar {g17(s.characteristic_velocity)}")
         model, settings = self._model_args(s)
         lines += [f"pair_style gran {model} {settings}", "pair_coeff * *", f"timestep {g17(s.dt)}",
                   "create_atoms 1 single 0 0 0 units box",
@@ -202,7 +199,7 @@ class LiggghtsEngine(Engine):
         super().check_setup(setup)
         check_liggghts_inputs(setup)
         ratio = setup.tangential_stiffness_ratio
-        if (setup.oblique and setup.law == "linear" and not setup.stiffness_given and ratio is not None
+        if (setup.oblique and setup.uses_characteristic_velocity and ratio is not None
                 and ratio not in (1.0, LINEAR_STIFFNESS_RATIO, KT_TO_KN_USER)):
             raise DemdtInputError("tangential_stiffness_ratio", ratio,
                                   "LIGGGHTS model hooke has k_t/k_n = 1 or 2/7 (ktToKnUser); give a stiffness "
@@ -335,7 +332,7 @@ def check_liggghts_inputs(setup: CollisionSetup) -> None:
             raise DemdtInputError("poisson_ratio", m.poisson_ratio, "LIGGGHTS requires 0 <= nu <= 0.5")
     if not 0.05 < p.restitution <= 1.0:
         raise DemdtInputError("restitution", p.restitution, "LIGGGHTS requires 0.05 < e <= 1")
-    if setup.law == "linear" and not setup.stiffness_given and setup.characteristic_velocity < 1e-2:
+    if setup.uses_characteristic_velocity and setup.characteristic_velocity < 1e-2:
         raise DemdtInputError("characteristic_velocity", setup.characteristic_velocity,
                               "LIGGGHTS requires characteristicVelocity >= 0.01 m/s in SI units")
 

@@ -212,9 +212,9 @@ def validate_oblique(engine: Engine | str, law: str = "hertz-mindlin", cases=Non
 
 
 def _normal(lawobj, case: ObliqueCase):
-    if lawobj.name == "linear":
-        return lawobj.constants(case.pair, no_tension=case.no_tension, characteristic_velocity=case.normal_velocity)
-    return lawobj.constants(case.pair, no_tension=case.no_tension)
+    """The normal constants of ``case``: a law that takes a stiffness takes LIGGGHTS' rule at V_n."""
+    return lawobj.constants(case.pair, no_tension=case.no_tension,
+                            characteristic_velocity=case.normal_velocity if lawobj.takes_stiffness else None)
 
 
 def _max(values) -> float:
@@ -238,7 +238,7 @@ def _run_demdt(eng: Engine, law: str, cases, runs, setups, backend):
         ratio = eng.tangential_stiffness_ratio(s)
         if ratio is not None:
             kw["tangential_stiffness_ratio"] = ratio
-        if law == "linear":
+        if s.stiffness is not None:  # a law that takes a stiffness: the engine's K
             kw["stiffness"] = s.stiffness
         r = collide(**kw)
         q = _quantities(np.asarray(r.normal_velocity_after), np.asarray(r.tangential_velocity_after),

@@ -57,9 +57,10 @@ def engine_stiffness(engine: Engine, pair: Pair, law: str, stiffness: float | No
     The given ``stiffness``; else None where the adapter applies ``stiffness_rule`` itself
     (``engine.traits.stiffness_rules``); else that rule's K for this pair (:mod:`demdt.laws`).
     """
-    if get_law(law).name != "linear" or stiffness is not None or stiffness_rule in engine.traits.stiffness_rules:
+    lawobj = get_law(law)
+    if not lawobj.takes_stiffness or stiffness is not None or stiffness_rule in engine.traits.stiffness_rules:
         return stiffness
-    return get_law("linear").constants(pair, no_tension=bool(no_tension), damping=engine.traits.damping,
+    return lawobj.constants(pair, no_tension=bool(no_tension), damping=engine.traits.damping,
                                        stiffness_rule=stiffness_rule).stiffness
 
 
@@ -126,7 +127,7 @@ def validate(engine: Engine | str, pair: Pair, law: str, velocity: float,
             wall_time_demdt_s=t_demdt, status=status, message=msg))
     case = dict(pair=pair.label, is_wall=pair.is_wall, radius_a=pair.radius_a, radius_b=pair.radius_b,
                 restitution=e_target, velocity=v, dt_basis=dt_basis, stiffness=setups[0].stiffness,
-                characteristic_velocity=setups[0].characteristic_velocity if law == "linear" else None,
+                characteristic_velocity=setups[0].characteristic_velocity if get_law(law).takes_stiffness else None,
                 no_tension=bool(no_tension), integrator=eng.traits.integrator, damping=eng.traits.damping)
     return ValidationReport(engine=eng.name, engine_version=eng.version(), law=law, case=case,
                             tolerance=tol, rows=rows)
@@ -155,7 +156,8 @@ def validate_recommended(engine: Engine | str, pairs: Pair | list, *, velocity=D
     from ..batch import collide  # noqa: PLC0415
 
     eng = _installed(engine)
-    lawname = get_law(law).name
+    lawobj = get_law(law)
+    lawname = lawobj.name
     n_speeds = parse_count(speeds, "speeds", 1, MAX_SPEEDS)
     n_phases = parse_count(phases, "phases", 1, MAX_PHASES)
     tol = check_real("tolerance", tolerance, low=0.0)
@@ -177,7 +179,7 @@ def validate_recommended(engine: Engine | str, pairs: Pair | list, *, velocity=D
                    velocity_range_m_s=[v_lo, v_hi], pairs=len(rec.pairs), integrator=rec.integrator,
                    damping=rec.damping)
     case = dict(pairs=[p.label for p in pair_list], no_tension=bool(no_tension), stiffness=stiffness,
-                stiffness_rule=stiffness_rule if lawname == "linear" and stiffness is None else None,
+                stiffness_rule=stiffness_rule if lawobj.takes_stiffness and stiffness is None else None,
                 characteristic_velocity=characteristic_velocity, speeds=n_speeds, phases=n_phases,
                 integrator=eng.traits.integrator, damping=eng.traits.damping)
     if rec.status != "ok" or not math.isfinite(rec.dt_s):
@@ -192,7 +194,7 @@ def validate_recommended(engine: Engine | str, pairs: Pair | list, *, velocity=D
     phase_list = sorted(set(float(x) for x in np.arange(n_phases) / n_phases) | {float(rec.binding_phase)})
     # law options exactly as recommend() resolved them
     cv = characteristic_velocity
-    if cv is None and lawname == "linear" and stiffness is None and stiffness_rule == "liggghts":
+    if cv is None and lawobj.speed_dependent_constants(stiffness, stiffness_rule):
         cv = v_hi
     demdt_kw = dict(law_kw, characteristic_velocity=cv)
     k_engine = engine_stiffness(eng, pair, lawname, stiffness, stiffness_rule, no_tension)
@@ -234,7 +236,7 @@ def validate_recommended(engine: Engine | str, pairs: Pair | list, *, velocity=D
             steps_demdt=int(steps_ours[i]), wall_time_engine_s=res.wall_time_s, loop_time_engine_s=res.loop_time_s,
             status=status, message=msg))
     case.update(pair=pair.label, is_wall=pair.is_wall, restitution=e0, stiffness=setups[0].stiffness,
-                characteristic_velocity=cv if lawname == "linear" and k_engine is None else None)
+                characteristic_velocity=cv if lawobj.takes_stiffness and k_engine is None else None)
     return RecommendedValidationReport(eng.name, eng.version(), lawname, case, summary, target, tol, rows,
                                        binding_prediction_rel_diff=bind_diff, wall_time_recommend_s=t_rec,
                                        wall_time_demdt_s=t_demdt, wall_time_engine_s=t_engine)

@@ -18,6 +18,7 @@ from ..model.pair import Pair
 from . import hertz, linear
 from ._damping import damping_ratio_from_restitution
 from .kernel import HERTZ, LINEAR
+from .tangential import LINEAR_STIFFNESS_RATIO, mindlin_coefficient, mindlin_stiffness
 
 DAMPING_RULES = ("formula", "calibrated")
 """``formula``: zeta from e by eq 10, as LIGGGHTS/LAMMPS/EDEM do. ``calibrated``: zeta chosen so the
@@ -60,12 +61,42 @@ class _Law:
     code: the law's code for the compiled force function (:mod:`demdt.laws.kernel`).
     paper_dt_basis: the contact time the paper normalises dt by for this law (``rayleigh``, or
     ``eq17``: its eq 17 as printed).
+
+    The facts that callers ask instead of comparing law names (docs/design.md, the law registry):
+    ``takes_stiffness``, ``tangential_stiffness_ratio``, the LIGGGHTS and LAMMPS model keywords
+    (``liggghts_model``, ``liggghts_stiffness_model``, ``lammps_normal``, ``lammps_tangential``) and the
+    methods :meth:`undamped_contact_time`, :meth:`static_stiffnesses`,
+    :meth:`lammps_normal_coefficients`, :meth:`lammps_tangential_stiffness`.
     """
 
     name: str = ""
     code: int = -1
     module = None
     paper_dt_basis: str = ""
+    takes_stiffness: bool = False
+    """True: the normal stiffness is an input of the law, an explicit K (N/m) or a stiffness rule
+    (:data:`demdt.laws.linear.STIFFNESS_RULES`: ``liggghts``, K from a characteristic velocity V (m/s),
+    or ``rayleigh``); False: it follows from the materials (E*, R*) and the law takes no stiffness,
+    stiffness rule or characteristic velocity."""
+    tangential_stiffness_ratio: float | None = None
+    """The default k_t/k_n where the law's tangential stiffness is a settable multiple of its normal one
+    (linear: 2/7, :data:`demdt.laws.tangential.LINEAR_STIFFNESS_RATIO`); None where k_t follows from the
+    materials (Mindlin: k_t = 8 G* sqrt(R* delta)) and no ratio applies."""
+    liggghts_model: str = ""
+    """LIGGGHTS 3.8 ``pair_style gran model NAME`` with which the engine forms this law's stiffness itself
+    (manual, ``gran_model_hooke.html``: ``hooke``, k_n from ``characteristicVelocity``;
+    ``gran_model_hertz.html``: ``hertz``, from Young's moduli, Poisson ratios and radii)."""
+    liggghts_stiffness_model: str | None = None
+    """The LIGGGHTS model that takes an explicit stiffness instead (``hooke/stiffness``: ``kn``, ``kt`` and,
+    with ``absolute_damping on``, ``gamman_abs``, ``gammat_abs`` as per-type-pair properties; manual
+    ``gran_model_hooke_stiffness.html``); None where the law takes no stiffness."""
+    lammps_normal: str = ""
+    """LAMMPS ``pair_style granular`` normal model keyword (manual ``pair_granular.html``): ``hooke k_n eta_n``
+    or ``hertz/material E eta_n nu``; the coefficients are :meth:`lammps_normal_coefficients`."""
+    lammps_tangential: str = ""
+    """LAMMPS ``pair_style granular`` tangential model keyword (``tangential NAME k_t x_gamma,t mu_s``):
+    ``linear_history`` (F_t from k_t xi) or ``mindlin`` (k_t times the contact radius a); k_t is
+    :meth:`lammps_tangential_stiffness`."""
 
     def speed_dependent_constants(self, stiffness=None, stiffness_rule=None) -> bool:
         """Whether the constants depend on the characteristic velocity (then a batch prepares them
@@ -87,6 +118,49 @@ class _Law:
         """Largest dF/d(delta) met in the collision (N/m), for stability limits."""
         raise NotImplementedError
 
+    def liggghts_model_for(self, stiffness_given: bool) -> str:
+        """The LIGGGHTS ``model`` of this law: :attr:`liggghts_stiffness_model` for an explicit stiffness,
+        else :attr:`liggghts_model`."""
+        if not stiffness_given:
+            return self.liggghts_model
+        if self.liggghts_stiffness_model is None:
+            raise DemdtInputError("stiffness", "given", f"the {self.name} law takes no stiffness")
+        return self.liggghts_stiffness_model
+
+    def undamped_contact_time(self, pair: Pair, velocity: float, stiffness: float | None = None) -> float:
+        """The contact duration (s) of the undamped law at ``velocity`` (m/s); ``stiffness`` the K (N/m)
+        of a law that takes one."""
+        raise NotImplementedError
+
+    def static_stiffnesses(self, pair: Pair, constants: ContactConstants, overlap: float,
+                           tangential_ratio: float | None = None) -> tuple[float, float]:
+        """(k_n, k_t) in N/m of a contact at rest at ``overlap`` (m): the normal tangent stiffness
+        dF_el/d(delta) and the no-slip tangential stiffness; ``tangential_ratio`` k_t/k_n where the law
+        has one (default :attr:`tangential_stiffness_ratio`)."""
+        raise NotImplementedError
+
+    def lammps_normal_coefficients(self, pair: Pair, stiffness: float | None = None) -> tuple[float, ...]:
+        """The numbers after :attr:`lammps_normal` in LAMMPS for ``pair`` (``stiffness`` the K of a law that
+        takes one); the damping is LAMMPS' ``damping coeff_restitution`` with eta_n = e."""
+        raise NotImplementedError
+
+    def lammps_tangential_stiffness(self, pair: Pair, stiffness: float | None = None,
+                                    ratio: float | None = None) -> float:
+        """The k_t after ``tangential`` :attr:`lammps_tangential` in LAMMPS for ``pair`` (``stiffness``
+        and ``ratio`` k_t/K of a law that takes them)."""
+        raise NotImplementedError
+
+    def _ratio(self, tangential_ratio):
+        if self.tangential_stiffness_ratio is None:
+            if tangential_ratio is not None:
+                raise DemdtInputError("tangential_ratio", tangential_ratio,
+                                      f"applies to a law whose k_t is a multiple of k_n; the {self.name} law takes "
+                                      "k_t from G*, R*")
+            return None
+        if tangential_ratio is None:
+            return self.tangential_stiffness_ratio
+        return check_real("tangential_ratio", tangential_ratio, low=0.0)
+
     @staticmethod
     def _check_rule(stiffness_rule):
         check_choice("stiffness_rule", stiffness_rule, linear.STIFFNESS_RULES[:2])
@@ -100,6 +174,34 @@ class LinearLaw(_Law):
     """Linear spring-dashpot (``linear``): see :mod:`demdt.laws.linear`."""
 
     name, code, module, paper_dt_basis = "linear", LINEAR, linear, "rayleigh"
+    takes_stiffness = True
+    tangential_stiffness_ratio = LINEAR_STIFFNESS_RATIO
+    liggghts_model, liggghts_stiffness_model = "hooke", "hooke/stiffness"
+    lammps_normal, lammps_tangential = "hooke", "linear_history"
+
+    def undamped_contact_time(self, pair, velocity, stiffness=None):
+        """pi sqrt(m*/K) (s), independent of the speed (:func:`demdt.laws.linear.contact_time`, zeta = 0)."""
+        if stiffness is None:
+            raise DemdtInputError("stiffness", None, "the linear law needs its stiffness K (N/m)")
+        return linear.contact_time(pair.effective_mass, stiffness, 0.0)
+
+    def static_stiffnesses(self, pair, constants, overlap, tangential_ratio=None):
+        """(K, ratio K): the spring is linear, so at any overlap k_n = K and k_t = ratio K."""
+        ratio = self._ratio(tangential_ratio)
+        return constants.stiffness, ratio * constants.stiffness
+
+    def lammps_normal_coefficients(self, pair, stiffness=None):
+        """(K, e) of ``hooke k_n eta_n`` (N/m; eta_n = e with ``damping coeff_restitution``)."""
+        if stiffness is None:
+            raise DemdtInputError("stiffness", None, "the linear law needs its stiffness K (N/m)")
+        return stiffness, pair.restitution
+
+    def lammps_tangential_stiffness(self, pair, stiffness=None, ratio=None):
+        """k_t = ratio K (N/m) of ``tangential linear_history k_t x_gamma,t mu``."""
+        if stiffness is None or ratio is None:
+            raise DemdtInputError("stiffness" if stiffness is None else "ratio", None,
+                                  "the linear law's k_t = ratio K needs both")
+        return ratio * stiffness
 
     def speed_dependent_constants(self, stiffness=None, stiffness_rule=None) -> bool:
         return stiffness is None and stiffness_rule == "liggghts"
@@ -161,6 +263,38 @@ class HertzLaw(_Law):
     """Hertz-Mindlin normal law (``hertz-mindlin``): see :mod:`demdt.laws.hertz`."""
 
     name, code, module, paper_dt_basis = "hertz-mindlin", HERTZ, hertz, "eq17"
+    liggghts_model = "hertz"
+    lammps_normal, lammps_tangential = "hertz/material", "mindlin"
+
+    def undamped_contact_time(self, pair, velocity, stiffness=None):
+        """Exact elastic Hertz duration 2.94327 delta_max / v (s) with k_H = 4/3 E* sqrt(R*)."""
+        if stiffness is not None:
+            raise DemdtInputError("stiffness", stiffness, "the Hertz-Mindlin law takes its stiffness from E*, R*")
+        k_h = hertz.hertz_coefficient(pair.effective_youngs_modulus, pair.effective_radius)
+        return hertz.contact_time(pair.effective_mass, k_h, velocity)
+
+    def static_stiffnesses(self, pair, constants, overlap, tangential_ratio=None):
+        """(3/2 k_H sqrt(delta), 8 G* sqrt(R* delta)): the Hertz tangent stiffness
+        (:func:`demdt.laws.hertz.tangent_stiffness`) and Mindlin's no-slip k_t
+        (:func:`demdt.laws.tangential.mindlin_stiffness`; Mindlin 1949)."""
+        self._ratio(tangential_ratio)
+        return (hertz.tangent_stiffness(constants.stiffness, overlap),
+                float(mindlin_stiffness(pair.effective_shear_modulus, pair.effective_radius, overlap)))
+
+    def lammps_normal_coefficients(self, pair, stiffness=None):
+        """(2 E*, e, 0) of ``hertz/material E eta_n nu``: LAMMPS forms E/(2(1 - nu^2)) from one material
+        (``mix_stiffnessE``, docs/engines.md), so E = 2 E* and nu = 0 give the pair's own E*."""
+        if stiffness is not None:
+            raise DemdtInputError("stiffness", stiffness, "the Hertz-Mindlin law takes its stiffness from E*, R*")
+        return 2.0 * pair.effective_youngs_modulus, pair.restitution, 0.0
+
+    def lammps_tangential_stiffness(self, pair, stiffness=None, ratio=None):
+        """k_t = 8 G* (Pa) of ``tangential mindlin k_t x_gamma,t mu``: LAMMPS multiplies it by the contact
+        radius a = sqrt(R* delta) (:func:`demdt.laws.tangential.mindlin_coefficient`); given explicitly,
+        as ``NULL`` would mix G from the one E, nu passed."""
+        if ratio is not None:
+            raise DemdtInputError("ratio", ratio, "applies to the linear law; Mindlin uses k_t = 8 G* sqrt(R* delta)")
+        return mindlin_coefficient(pair.effective_shear_modulus)
 
     def contact_times(self, effective_mass, constants, constants_index, velocity):
         """Exact elastic Hertz duration of every case at its speed."""
@@ -191,7 +325,7 @@ class HertzLaw(_Law):
 
     def max_tangent_stiffness(self, pair, constants, velocity):
         dmax = hertz.max_overlap_elastic(pair.effective_mass, constants.stiffness, velocity)
-        return 1.5 * constants.stiffness * math.sqrt(dmax)
+        return hertz.tangent_stiffness(constants.stiffness, dmax)
 
 
 LAWS = {"hertz-mindlin": HertzLaw(), "linear": LinearLaw()}

@@ -86,6 +86,11 @@ def normal_stiffness(effective_youngs_modulus: float, effective_radius: float, o
     return 4.0 / 3.0 * effective_youngs_modulus * math.sqrt(effective_radius * overlap)
 
 
+def tangent_stiffness(hertz_coefficient_value: float, overlap: float) -> float:
+    """dF_el/d(delta) = 3/2 k_H sqrt(delta), N/m: the stiffness a small disturbance at ``overlap`` (m) feels."""
+    return 1.5 * hertz_coefficient_value * math.sqrt(overlap)
+
+
 def damping_coefficient(damping_ratio: float, effective_mass: float, hertz_coefficient_value: float) -> float:
     """c_H = sqrt(5) zeta sqrt(m* k_H), so that c_H delta^(1/4) = zeta sqrt(5 m* K_n) (eq 14)."""
     return SQRT5 * damping_ratio * math.sqrt(effective_mass * hertz_coefficient_value)

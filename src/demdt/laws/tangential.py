@@ -49,6 +49,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..errors import DemdtInputError, check_choice, check_real
 
 CAP_ELASTIC, CAP_TOTAL = 0, 1
@@ -168,6 +170,17 @@ class TangentialConstants:
     history_rule: int = HISTORY_PROJECT
 
 
+def mindlin_coefficient(effective_shear_modulus: float) -> float:
+    """8 G* (Pa): Mindlin's no-slip k_t per unit contact radius, k_t = 8 G* a with a = sqrt(R* delta)
+    (Mindlin 1949; LIGGGHTS ``normal_model_hertz.h``; LAMMPS ``tangential mindlin`` takes this k_t)."""
+    return 8.0 * effective_shear_modulus
+
+
+def mindlin_stiffness(effective_shear_modulus: float, effective_radius: float, overlap):
+    """k_t = 8 G* sqrt(R* delta) (N/m) at ``overlap`` delta (m; numpy-broadcasting)."""
+    return mindlin_coefficient(effective_shear_modulus) * np.sqrt(effective_radius * np.asarray(overlap, dtype=float))
+
+
 def tangential_constants(pair, normal, friction: float, *, engine: str = "liggghts",
                          tangential_damping_on: bool = True, stiffness_ratio: float | None = None,
                          damping_factor: float | None = None,
@@ -207,7 +220,7 @@ def tangential_constants(pair, normal, friction: float, *, engine: str = "ligggh
         if stiffness_ratio is not None:
             raise DemdtInputError("stiffness_ratio", stiffness_ratio,
                                   "applies to the linear law; Mindlin uses k_t = 8 G* sqrt(R* delta)")
-        kt0 = 8.0 * pair.effective_shear_modulus * math.sqrt(pair.effective_radius)
+        kt0 = mindlin_coefficient(pair.effective_shear_modulus) * math.sqrt(pair.effective_radius)
         if engine == "liggghts":
             gt0 = on * 2.0 * SQRT_5_6 * normal.damping_ratio * math.sqrt(pair.effective_mass * kt0)
         else:

@@ -46,6 +46,7 @@ import numpy as np
 from .. import exitcodes
 from ..errors import DemdtInputError, check_real
 from ..jsonout import json_safe
+from ..laws import get_law
 from ..model.options import DEFAULT_SPEED_RANGE, DEFAULT_TARGET_ERROR, RunOptions
 from ..model.validity import (LISTED_CONTACTS, OVERLAP_UNRELIABLE_RATIO, Validity, contact_validity, envelope_speed,
                               overlap_ratio, with_envelope_speed)
@@ -409,7 +410,7 @@ def _unreachable_note(law, pair, cont, tgt, pr) -> str:
     bias = 100.0 * abs(cont.restitution - pair.restitution) / pair.restitution
     if bias >= tgt:
         lf = " with limitForce on" if law.no_tension else ""
-        style = "hooke" if law.law == "linear" else "hertz"
+        style = get_law(law.law).liggghts_model
         return (f"the {law.law} law (model {style}){lf} gives e = {cont.restitution:.3g} instead of the script's "
                 f"{pair.restitution:g} even at dt -> 0 ({_pct(bias, tgt)} off, above the {tgt:g} % target); no step "
                 "removes that bias: accept it (a larger --target-error) or calibrate the script's "
@@ -566,7 +567,7 @@ def _laws(rows) -> tuple:
     used: dict = {}
     kn: dict = {}
     for r in rows:
-        key = (r.law, r.no_tension, r.characteristic_velocity_m_s if r.law == "linear" else None,
+        key = (r.law, r.no_tension, r.characteristic_velocity_m_s if get_law(r.law).takes_stiffness else None,
                r.stiffness_n_m is not None)
         where = "sphere-sphere contacts" if r.class_b is not None else f"wall type {r.wall_type}"
         used.setdefault(key, {}).setdefault(where, None)

@@ -31,6 +31,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..errors import DemdtInputError
+from ..laws import get_law
 from .vocab import DAMPING_RULES, INTEGRATORS, LAWS, METRICS, PHASE_MODES, STIFFNESS_RULES, did_you_mean, normalize
 
 __all__ = ["RunOptions", "parse_target", "parse_speeds", "parse_phase", "parse_count", "parse_switch",
@@ -63,7 +64,8 @@ SPIN_UNITS = ("rad/s", "rpm", "1/s")
 LAW_FIELDS = ("law", "stiffness", "stiffness_rule", "characteristic_velocity", "integrator", "no_tension", "damping")
 """The options that are :func:`demdt.collide` keywords (the contact law and the integrator)."""
 LINEAR_ONLY_FIELDS = ("stiffness", "stiffness_rule", "characteristic_velocity")
-"""Options of the linear law only: Hertz-Mindlin takes its stiffness from E* and R*."""
+"""Options of a law that takes a stiffness (``get_law(name).takes_stiffness``: the linear law only);
+Hertz-Mindlin takes its stiffness from E* and R*."""
 
 # -- shared parsers ------------------------------------------------------------------------------
 def parse_target(value: Any, name: str) -> float:
@@ -289,7 +291,7 @@ class RunOptions:
             load = PackingLoad.from_values(self.packing_depth, self.static_overlap, self.coordination)
             for name in ("packing_depth", "static_overlap", "coordination"):
                 put(name, getattr(load, name))
-        if self.law != "linear":
+        if not get_law(self.law).takes_stiffness:
             if self.stiffness is not None:
                 raise DemdtInputError("stiffness", raw["stiffness"], _linear_only(self.law))
             if self.stiffness_rule != "liggghts":
@@ -304,7 +306,7 @@ class RunOptions:
     @property
     def stiffness_basis(self) -> str:
         """Where the stiffness comes from: ``hertz`` (E*, R*), ``explicit`` (a K) or the linear rule."""
-        if self.law != "linear":
+        if not get_law(self.law).takes_stiffness:
             return "hertz"
         return "explicit" if self.stiffness is not None else self.stiffness_rule
 
@@ -331,14 +333,14 @@ class RunOptions:
             values["stiffness_rule"] = "liggghts"
         if "stiffness_rule" in given:
             values["stiffness"] = None
-        if "law" in given and LAWS.resolve(given["law"], "law") != "linear":
+        if "law" in given and not get_law(LAWS.resolve(given["law"], "law")).takes_stiffness:
             for key in LINEAR_ONLY_FIELDS:
                 values.setdefault(key, _DEFAULTS[key])
         if "characteristic_velocity" not in given and (
                 "stiffness" in given or STIFFNESS_RULES.resolve(given.get("stiffness_rule", "liggghts")) != "liggghts"):
             values["characteristic_velocity"] = None
         new = replace(self, **values)
-        if new.law != "linear":
+        if not get_law(new.law).takes_stiffness:
             for key in LINEAR_ONLY_FIELDS:
                 if key in given:
                     raise DemdtInputError(key, given[key], _linear_only(new.law))

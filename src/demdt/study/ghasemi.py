@@ -129,7 +129,7 @@ def soft_material(material: Material = PAPER_STEEL, youngs_modulus: float = SOFT
 # ------------------------------------------------------------------------------ time scales
 def paper_time(pair: Pair, law: str, velocity: float) -> float:
     """The paper's normalising time (s): Rayleigh (eq 12) for linear, eq 17 (the smaller sphere's m, R) for Hertz."""
-    if get_law(law).name == "linear":
+    if get_law(law).paper_dt_basis == "rayleigh":
         return pair.rayleigh_time
     return rules.paper_eq17_time(pair, velocity)
 
@@ -363,12 +363,12 @@ class _DtCache:
         self.phases, self.store, self.calls = phases, {}, 0
 
     def get(self, material, radius, law, scheme, velocity, rule=LINEAR_RULE, cv=None):
-        rule = rule if law == "linear" else "hertz"
+        rule = rule if get_law(law).takes_stiffness else "hertz"
         key = (material, float(radius), law, scheme, float(velocity), rule, None if cv is None else float(cv))
         if key not in self.store:
             self.calls += 1
             pair = Pair.spheres(material, float(radius))
-            r = dt_for_error(pair, law, scheme, float(velocity), stiffness_rule=rule if law == "linear" else LINEAR_RULE,
+            r = dt_for_error(pair, law, scheme, float(velocity), stiffness_rule=rule if get_law(law).takes_stiffness else LINEAR_RULE,
                              characteristic_velocity=cv, phases=self.phases)
             r.update(law=law, stiffness_rule=rule, characteristic_velocity_m_s=math.nan if cv is None else float(cv),
                      integrator=scheme.integrator, phase=scheme.phase, scheme=scheme.label, radius_m=float(radius),
@@ -471,7 +471,7 @@ def _modulus_table(cache, material, cfg):
                 sft = cache.get(soft, BASE_RADIUS, law, sch, v, rule, cv)
                 pair = Pair.spheres(soft, BASE_RADIUS)
                 lawobj = get_law(law)
-                cst = lawobj.constants(pair, stiffness_rule=rule if law == "linear" else None,
+                cst = lawobj.constants(pair, stiffness_rule=rule if lawobj.takes_stiffness else None,
                                        characteristic_velocity=cv)
                 overlap = lawobj.continuous(pair, cst, v).max_overlap
                 rows.append(dict(law=law, stiffness_rule=rule if rule != "liggghts" else "liggghts (V_char = V)",

@@ -141,56 +141,49 @@ def _body_index(name, value, n):
 
 
 # ------------------------------------------------------------------------------- contact stiffness
-def mindlin_tangential_stiffness(effective_shear_modulus: float, effective_radius: float, overlap):
-    """k_t = 8 G* sqrt(R* delta) (Mindlin 1949, no slip; LIGGGHTS ``tangential history`` with Hertz), N/m."""
-    return 8.0 * effective_shear_modulus * np.sqrt(effective_radius * np.asarray(overlap, dtype=float))
-
-
 def contact_stiffnesses(network: ContactNetwork, material: Material, *, law: str = "hertz-mindlin",
                         wall_material: Material | None = None, stiffness: float | None = None,
                         characteristic_velocity: float | None = None,
                         tangential_ratio: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(k_n, k_t) of every contact (N/m) at its static overlap; all bodies of ``material``.
 
-    Hertz-Mindlin: k_n = 3/2 k_H sqrt(delta), k_t = 8 G* sqrt(R* delta). Linear: k_n = ``stiffness``
-    or LIGGGHTS' hooke rule at ``characteristic_velocity`` (m/s), k_t = ``tangential_ratio`` k_n.
+    The law's own :meth:`~demdt.laws.HertzLaw.static_stiffnesses`: Hertz-Mindlin k_n = 3/2 k_H sqrt(delta),
+    k_t = 8 G* sqrt(R* delta); linear k_n = ``stiffness`` or LIGGGHTS' hooke rule at
+    ``characteristic_velocity`` (m/s), k_t = ``tangential_ratio`` k_n (required here: LIGGGHTS' hooke
+    has 1 or 2/7, so the caller states which).
     """
     the_law = get_law(law)
-    if the_law.name == "linear":
-        if tangential_ratio is None:
-            raise DemdtInputError("tangential_ratio", None, "the linear law needs k_t/k_n, a real number > 0")
-        ratio = check_real("tangential_ratio", tangential_ratio, low=0.0)
-        k_given = None if stiffness is None else check_real("stiffness", stiffness, low=0.0)
-    elif stiffness is not None or tangential_ratio is not None:
+    if stiffness is not None and not the_law.takes_stiffness or (
+            tangential_ratio is not None and the_law.tangential_stiffness_ratio is None):
         raise DemdtInputError("stiffness" if stiffness is not None else "tangential_ratio",
                               stiffness if stiffness is not None else tangential_ratio,
                               "applies to the linear law only; Hertz-Mindlin takes k_n, k_t from E*, G*, R*")
+    if the_law.tangential_stiffness_ratio is not None:
+        if tangential_ratio is None:
+            raise DemdtInputError("tangential_ratio", None, "the linear law needs k_t/k_n, a real number > 0")
+        tangential_ratio = check_real("tangential_ratio", tangential_ratio, low=0.0)
+    if stiffness is not None:
+        stiffness = check_real("stiffness", stiffness, low=0.0)
     kn = np.empty(network.overlaps.shape)
     kt = np.empty(network.overlaps.shape)
     pairs: dict = {}
     for c, (i, j, d) in enumerate(zip(network.contact_i, network.contact_j, network.overlaps)):
         key = (network.radii[i], None if j == WALL else network.radii[j])
         if key not in pairs:
-            pairs[key] = (Pair.sphere_wall(material, key[0], wall_material) if j == WALL
-                          else Pair.spheres(material, key[0], material, key[1]))
-        p = pairs[key]
-        if the_law.name == "linear":
-            if k_given is not None:
-                k = k_given
-            else:
-                k = the_law.constants(p, characteristic_velocity=characteristic_velocity).stiffness
-            kn[c], kt[c] = k, ratio * k
-        else:
-            kn[c], kt[c] = hertz_mindlin_stiffness(p, d)
+            p = (Pair.sphere_wall(material, key[0], wall_material) if j == WALL
+                 else Pair.spheres(material, key[0], material, key[1]))
+            pairs[key] = (p, the_law.constants(p, stiffness=stiffness, characteristic_velocity=characteristic_velocity))
+        p, constants = pairs[key]
+        kn[c], kt[c] = the_law.static_stiffnesses(p, constants, d, tangential_ratio)
     return kn, kt
 
 
 def hertz_mindlin_stiffness(pair: Pair, overlap: float) -> tuple[float, float]:
     """(k_n, k_t) N/m of one Hertz-Mindlin contact at the static overlap (m): the tangent
-    k_n = 3/2 k_H sqrt(delta) and Mindlin's no-slip k_t = 8 G* sqrt(R* delta)."""
-    k_h = hertz.hertz_coefficient(pair.effective_youngs_modulus, pair.effective_radius)
-    return (1.5 * k_h * math.sqrt(overlap),
-            float(mindlin_tangential_stiffness(pair.effective_shear_modulus, pair.effective_radius, overlap)))
+    k_n = 3/2 k_H sqrt(delta) and Mindlin's no-slip k_t = 8 G* sqrt(R* delta)
+    (:meth:`demdt.laws.HertzLaw.static_stiffnesses`)."""
+    law = get_law("hertz-mindlin")
+    return law.static_stiffnesses(pair, law.constants(pair), overlap)
 
 
 def isotropic_body_steps(normal_stiffness: float, tangential_stiffness: float, mass: float, radius: float,
