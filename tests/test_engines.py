@@ -20,9 +20,9 @@ from demdt.errors import DemdtInputError
 from demdt.engines import ENGINE_NAMES, available, get_engine
 from demdt.engines import validate as V
 from demdt.engines import validation
-from demdt.engines.base import (Engine, EngineResult, EngineTraits, estimate_contact_time, liggghts_hooke_stiffness,
-                                make_setup)
+from demdt.engines.base import Engine, EngineResult, EngineTraits, estimate_contact_time, make_setup
 from demdt.engines.reports import ValidationRow
+from demdt.laws import linear
 
 GLASS = Material(density=2500.0, youngs_modulus=63e9, poisson_ratio=0.22, restitution=0.9, name="glass")
 AGREEMENT = 1e-9
@@ -63,14 +63,16 @@ def test_setup_geometry_matches_demdt_kernel():
     assert (s.v_a, s.v_b) == p.split_velocity(1.0)
     w = make_setup(pairs()["wall"], "linear", 1.0, 1e-7, initial_gap=1e-4)
     assert w.x_b == 0.03 + 1e-4 and (w.v_a, w.v_b) == (1.0, 0.0)
-    assert w.stiffness == liggghts_hooke_stiffness(pairs()["wall"], 1.0)
+    pw = pairs()["wall"]  # LIGGGHTS' hooke rule (demdt.laws.linear) at the characteristic velocity = v
+    assert w.stiffness == linear.stiffness_liggghts(pw.effective_mass, pw.effective_radius, pw.effective_youngs_modulus,
+                                                    1.0)
     assert w.steps * w.dt > 1e-4 / 1.0 + estimate_contact_time(pairs()["wall"], "linear", 1.0, w.stiffness)
 
 
 @pytest.mark.parametrize("name", ENGINE_NAMES)
 def test_traits_use_the_shared_vocabularies_and_drive_the_script(name):
     from demdt.integrators import get_integrator
-    from demdt.laws import DAMPING_RULES, get_law, linear
+    from demdt.laws import DAMPING_RULES, get_law
     eng = get_engine(name)
     t = eng.traits
     assert isinstance(t, EngineTraits)
@@ -110,14 +112,6 @@ def test_setup_rejects_bad_input(kw, parameter):
     with pytest.raises(DemdtInputError) as err:
         make_setup(pairs()["spheres"], args.pop("law"), args.pop("velocity"), args.pop("dt"), **args)
     assert err.value.parameter == parameter
-
-
-def test_liggghts_hooke_stiffness_is_demdt_rule():
-    from demdt.laws import linear
-    p = pairs()["spheres"]
-    ours = liggghts_hooke_stiffness(p, 2.0)
-    theirs = linear.stiffness_liggghts(p.effective_mass, p.effective_radius, p.effective_youngs_modulus, 2.0)
-    assert ours == pytest.approx(theirs, rel=1e-14)
 
 
 def test_liggghts_script_models_and_options():

@@ -34,7 +34,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass, field, replace
 
 from ..errors import DemdtInputError, check_choice, check_real
-from ..laws import damping_ratio_from_restitution, get_law, linear
+from ..laws import damping_ratio_from_restitution, get_law
 from ..model.pair import Pair
 
 STATUS_OK = "ok"
@@ -232,13 +232,6 @@ class CollisionSetup:
         if self.is_wall:
             return self.pair.radius_a - (self.x_b - x_a)
         return (self.pair.radius_a + self.pair.radius_b) - math.hypot(x_b - x_a, dy)
-
-
-def liggghts_hooke_stiffness(pair: Pair, characteristic_velocity: float) -> float:
-    """LIGGGHTS 3.8 ``model hooke`` (normal_model_hooke.h) stiffness (N/m) of this pair at
-    ``characteristicVelocity``: :func:`demdt.laws.linear.stiffness_liggghts` (the formula lives there)."""
-    return linear.stiffness_liggghts(pair.effective_mass, pair.effective_radius, pair.effective_youngs_modulus,
-                                     characteristic_velocity)
 
 
 def estimate_contact_time(pair: Pair, law: str, velocity: float, stiffness: float | None) -> float:

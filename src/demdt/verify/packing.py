@@ -32,7 +32,7 @@ import numpy as np
 
 from ..errors import DemdtInputError, check_array, check_choice, check_real
 from ..integrators import stability_limit
-from ..laws import get_law, hertz
+from ..laws import get_law
 from ..model.materials import Material
 from ..model.pair import Pair
 
