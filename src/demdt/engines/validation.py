@@ -61,7 +61,7 @@ def engine_stiffness(engine: Engine, pair: Pair, law: str, stiffness: float | No
     if not lawobj.takes_stiffness or stiffness is not None or stiffness_rule in engine.traits.stiffness_rules:
         return stiffness
     return lawobj.constants(pair, no_tension=bool(no_tension), damping=engine.traits.damping,
-                                       stiffness_rule=stiffness_rule).stiffness
+                            stiffness_rule=stiffness_rule).stiffness
 
 
 def validate(engine: Engine | str, pair: Pair, law: str, velocity: float,

@@ -368,7 +368,8 @@ class _DtCache:
         if key not in self.store:
             self.calls += 1
             pair = Pair.spheres(material, float(radius))
-            r = dt_for_error(pair, law, scheme, float(velocity), stiffness_rule=rule if get_law(law).takes_stiffness else LINEAR_RULE,
+            r = dt_for_error(pair, law, scheme, float(velocity),
+                             stiffness_rule=rule if get_law(law).takes_stiffness else LINEAR_RULE,
                              characteristic_velocity=cv, phases=self.phases)
             r.update(law=law, stiffness_rule=rule, characteristic_velocity_m_s=math.nan if cv is None else float(cv),
                      integrator=scheme.integrator, phase=scheme.phase, scheme=scheme.label, radius_m=float(radius),
