@@ -181,3 +181,23 @@ def test_static_stiffnesses_are_the_tangents_of_the_laws():
     assert LINEAR.static_stiffnesses(PAIR, LINEAR.constants(PAIR, stiffness=3.5e6), delta, 0.5) == (3.5e6, 1.75e6)
     with pytest.raises(DemdtInputError, match="tangential_ratio"):
         HERTZ.static_stiffnesses(PAIR, constants, delta, 0.5)
+
+
+def test_setups_write_what_the_law_takes():
+    """LIGGGHTS writes ``characteristicVelocity`` exactly when the law takes a stiffness and none is given
+    (``model hooke``), ``kn``/``gamman_abs`` with a given K (``hooke/stiffness``, gamma = C = 2 zeta sqrt(m* K)),
+    neither for Hertz; LAMMPS' coefficients are the law's."""
+    from demdt.engines import get_engine
+    from demdt.engines.base import make_setup
+
+    lig, lmp = get_engine("liggghts"), get_engine("lammps")
+    rule, given, hz = (make_setup(PAIR, "linear", 1.0, 1e-7), make_setup(PAIR, "linear", 1.0, 1e-7, stiffness=3.5e6),
+                       make_setup(PAIR, "hertz-mindlin", 1.0, 1e-7))
+    assert (rule.uses_characteristic_velocity, given.uses_characteristic_velocity, hz.uses_characteristic_velocity) \
+        == (True, False, False)
+    assert ["characteristicVelocity" in lig.script(s) for s in (rule, given, hz)] == [True, False, False]
+    assert ["gamman_abs" in lig.script(s) for s in (rule, given, hz)] == [False, True, False]
+    assert given.damping == pytest.approx(2.0 * given.damping_ratio * math.sqrt(M_STAR * 3.5e6), rel=1e-14)
+    assert "pair_style gran model hooke/stiffness " in lig.script(given)
+    assert lmp.model_args(given).startswith(f"hooke {3.5e6!r} {REST!r} ")
+    assert lmp.model_args(hz).startswith(f"hertz/material {2.0 * PAIR.effective_youngs_modulus!r} {REST!r} 0.0 ")
