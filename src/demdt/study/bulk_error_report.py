@@ -17,7 +17,7 @@ import numpy as np
 from .. import metrics as M
 from ..verify.ladder import SIGNIFICANCE
 from . import bulk_error as B
-from .report import _RC, _fig_to_png, _mpl, _table
+from .report import _RC, _mpl, _table, save_figure
 
 _CASE_STYLE = {"drum": dict(color="C0", marker="o"), "hopper": dict(color="C1", marker="s"),
                "bed": dict(color="C2", marker="^")}
@@ -102,14 +102,9 @@ def write_report(study, out_dir) -> dict:
     figs, csvs, sections = [], [], []
     for name, title, make in (("metrics_vs_bulk", "Each metric's error against the bulk difference", _fig_metrics),
                               ("bulk_vs_dt", "Bulk and binary errors against dt", _fig_dt)):
-        with plt.rc_context(_RC):
-            fig, data = make(plt, study)
-        png = out / f"{name}.png"
-        b64 = _fig_to_png(fig, png)
-        plt.close(fig)
-        data.to_csv(out / f"{name}.csv", index=False)
-        figs.append(str(png))
-        csvs.append(str(out / f"{name}.csv"))
+        png, csv, b64 = save_figure(plt, _RC, out, name, lambda: make(plt, study))
+        figs.append(png)
+        csvs.append(csv)
         sections.append(dict(name=name, title=title, png=b64))
     for tname, df in study.tables().items():
         df.to_csv(out / f"{tname}.csv", index=False)

@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from . import chung_ooi as CO
-from .report import _fig_to_png, _mpl, _RC, _table
+from .report import _mpl, _RC, _table, save_figure
 
 # the shared style, lighter: major grid only, fixed margins instead of tight_layout (each halves the drawing time)
 _RC_LIGHT = {**_RC, "axes.grid.which": "major", "figure.dpi": 90, "savefig.dpi": 90}
@@ -162,14 +162,9 @@ def write_report(study, out_dir) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     figs, csvs, sections = [], [], []
     for name, title, make, test in _figures(study):
-        with plt.rc_context(_RC_LIGHT):
-            fig, data = make(plt, study, test)
-        png = out / f"{name}.png"
-        b64 = _fig_to_png(fig, png)
-        plt.close(fig)
-        data.to_csv(out / f"{name}.csv", index=False)
-        figs.append(str(png))
-        csvs.append(str(out / f"{name}.csv"))
+        png, csv, b64 = save_figure(plt, _RC_LIGHT, out, name, lambda: make(plt, study, test))
+        figs.append(png)
+        csvs.append(csv)
         sections.append(dict(test=test.number, name=name, title=title, png=b64))
     tables = dict(study.tables(), materials=CO.materials_table(), summary=summary_table(study))
     for tname, df in tables.items():

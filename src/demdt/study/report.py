@@ -399,6 +399,19 @@ def _fig_to_png(fig, path):
     return base64.b64encode(data).decode("ascii")
 
 
+def save_figure(plt, rc: dict, out: Path, name: str, make) -> tuple[str, str, str]:
+    """Draw ``make()`` -> (figure, DataFrame of what it plots) under the style ``rc``, write
+    ``name.png`` and ``name.csv`` into ``out``; return (PNG path, CSV path, the PNG as base64). Every
+    study report writes its figures through this."""
+    with plt.rc_context(rc):
+        fig, data = make()
+    png, csv = out / f"{name}.png", out / f"{name}.csv"
+    b64 = _fig_to_png(fig, png)
+    plt.close(fig)
+    data.to_csv(csv, index=False)
+    return str(png), str(csv), b64
+
+
 def write_report(study, out_dir) -> dict:
     """Write report.html, the PNG figures, their CSVs and every table's CSV into ``out_dir``.
 
@@ -409,15 +422,9 @@ def write_report(study, out_dir) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     figs, csvs, sections = [], [], []
     for name, title, make in FIGURES:
-        with plt.rc_context(_RC):
-            fig, data = make(plt, study)
-        png = out / f"{name}.png"
-        b64 = _fig_to_png(fig, png)
-        plt.close(fig)
-        csv = out / f"{name}.csv"
-        data.to_csv(csv, index=False)
-        figs.append(str(png))
-        csvs.append(str(csv))
+        png, csv, b64 = save_figure(plt, _RC, out, name, lambda: make(plt, study))
+        figs.append(png)
+        csvs.append(csv)
         sections.append((name, title, b64))
     for tname, df in study.tables().items():
         p = out / f"{tname}.csv"
