@@ -30,7 +30,7 @@ import json
 import math
 import time
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -67,8 +67,8 @@ SEVERE = "severe"
 
 @dataclass(frozen=True)
 class BulkErrorStudy:
-    """rungs : one row per case and rung (step, its ratio to t_c and to the binary collision's stability
-    limit, status, verdict, largest |z| and |relative difference| over the judged observables, and the noise
+    """rungs : one row per case and rung (step, its ratio to t_c, to the binary collision's stability
+    limit and to the packing's estimated one (:func:`packing_limit`, the bed only), status, verdict, largest |z| and |relative difference| over the judged observables, and the noise
     floor of the observable with that largest difference (SIGNIFICANCE combined standard errors over
     |reference|), every metric's error in %); observed : one row per rung and observable;
     separation, tracking : per metric (module doc); settings, timings : what was run."""
@@ -154,10 +154,21 @@ def _metric_errors(case, ladder: Ladder) -> tuple[list[dict], float]:
     return [e.metric_errors_percent for e in rec.evaluated_steps], rec.stability_limit_s
 
 
+def packing_limit(case) -> float:
+    """The packed bed's stability limit (s) that ``recommend --packing`` estimates for a case that can
+    cap its ladder with it (a ``packing_cap`` field, :class:`demdt.verify.bed.BedCase`); NaN otherwise."""
+    if not hasattr(case, "packing_cap"):
+        return math.nan
+    capped = replace(case, packing_cap=True)
+    rec = recommend(capped.contacts(), velocity=capped.speed_range(), **capped.law_options())
+    return next(lim.dt_s for lim in rec.limits if lim.kind == "packing-stability")
+
+
 def _rows(name, case, ladder, runs):
     observed = compare(runs, ladder, tuple(case.observables), getattr(case, "startup_fraction",
                                                                       DEFAULT_STARTUP_FRACTION))
     errors, t_stab = _metric_errors(case, ladder)
+    t_pack = packing_limit(case)
     t_c = ladder.reference.time_step * 50.0
     rungs, obs = [], []
     for rung, err in zip(ladder.rungs, errors):
@@ -174,7 +185,8 @@ def _rows(name, case, ladder, runs):
         verdict = ("reference" if rung.reference else SEVERE if not run.ok else
                    "differs" if z > SIGNIFICANCE else "holds")
         rungs.append(dict(case=name, rung=rung.role, dt_s=rung.time_step, dt_over_demdt=rung.fraction_of_recommended,
-                          dt_over_tc=rung.time_step / t_c, dt_over_stability=rung.time_step / t_stab, status=run.status, message=run.message,
+                          dt_over_tc=rung.time_step / t_c, dt_over_stability=rung.time_step / t_stab,
+                          dt_over_packing_limit=rung.time_step / t_pack, status=run.status, message=run.message,
                           wall_time_s=run.wall_time_s, steps=ladder.steps(rung), verdict=verdict, max_abs_z=z,
                           max_abs_relative_difference=rel, relative_noise_floor=noise,
                           largest_difference_in=top.name if top is not None else "",

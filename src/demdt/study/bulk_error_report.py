@@ -76,6 +76,10 @@ def _fig_dt(plt, study):
                         label=f"its noise: {SIGNIFICANCE:g} sigma (%)")
         for x in g.dt_over_tc[~ok]:
             ax.axvline(x, color="k", lw=1.5, ls="-.", label="bulk run not ok" if x == g.dt_over_tc[~ok].iloc[0] else None)
+        pack = g.dt_over_tc / g.dt_over_packing_limit   # the packing limit in units of t_c (NaN: none)
+        if np.isfinite(pack).any():
+            ax.axvline(float(pack[np.isfinite(pack)].iloc[0]), color="C3", lw=1.2, ls=":",
+                       label="packing stability limit (estimate)")
         for i, m in enumerate(shown):
             ax.plot(g.dt_over_tc, g[f"err_{m}"], ls="--", marker=".", color=f"C{i}", label=f"{m} error (%)")
         ax.set_xscale("log")
@@ -110,7 +114,7 @@ def write_report(study, out_dir) -> dict:
         df.to_csv(out / f"{tname}.csv", index=False)
         csvs.append(str(out / f"{tname}.csv"))
     (out / "settings.json").write_text(json.dumps(dict(settings=study.settings, timings=study.timings), indent=2))
-    rung_cols = ["case", "rung", "dt_s", "dt_over_tc", "dt_over_stability", "steps", "wall_time_s", "status", "verdict", "max_abs_z",
+    rung_cols = ["case", "rung", "dt_s", "dt_over_tc", "dt_over_stability", "dt_over_packing_limit", "steps", "wall_time_s", "status", "verdict", "max_abs_z",
                  "max_abs_relative_difference", "largest_difference_in", "relative_noise_floor"] + [f"err_{m}" for m in M.METRICS]
     html = render("bulk_error.html.j2", settings=study.settings, timings=study.timings,
                   rungs=_table(study.rungs, rung_cols), separation=_table(study.separation),
