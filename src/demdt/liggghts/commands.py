@@ -382,7 +382,8 @@ class Commands:
         if self.pair is not None:
             self.note(loc, f"pair_style replaces the one of line {self.pair.loc.line}")
         self.pair = Pair(law, limit, loc, style, self.stiffness_damping(model_name, kws, loc),
-                         models.get("tangential", "history" if "history" in style else None))
+                         models.get("tangential", "history" if "history" in style else None),
+                         *self.tangential_switches(kws, loc))
 
     def gran_models(self, args, i, loc, cmd, stop: tuple = ()) -> tuple[dict, int]:
         models: dict[str, str] = {}
@@ -442,6 +443,17 @@ class Commands:
         if val not in ON_OFF:
             self.fail(loc, f"limitForce must be 'on' or 'off', got {val!r}", val)
         return val == "on"
+
+    def tangential_switches(self, kws: dict, loc: Location) -> tuple[bool, bool]:
+        """(``tangential_damping``, ``ktToKnUser``) of a model's keywords: on (default) and off
+        (default), as LIGGGHTS' normal models register them."""
+        out = []
+        for key, default in (("tangential_damping", "on"), ("ktToKnUser", "off")):
+            val = kws.get(key, default)
+            if val not in ON_OFF:
+                self.fail(loc, f"{key} must be 'on' or 'off', got {val!r}", val)
+            out.append(val == "on")
+        return out[0], out[1]
 
     def gran_model_notes(self, models: dict, kws: dict, loc: Location, cmd: str):
         if models.get("cohesion", "off") != "off":

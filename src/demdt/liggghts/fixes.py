@@ -380,7 +380,8 @@ class Fixes:
         damping = self.stiffness_damping(models.get("model", ""), kws, loc)
         self.gran_model_notes(models, kws, loc, f"fix {style}")
         for t, k, wl in walls:
-            self.walls.append(Wall(t, k, wl, fid, law, limit, damping, models.get("tangential")))
+            self.walls.append(Wall(t, k, wl, fid, law, limit, damping, models.get("tangential"),
+                                   *self.tangential_switches(kws, loc)))
         if "shear" in kws:
             v = abs(self.real(rest[rest.index("shear") + 2], loc, "shear velocity")) * self.factor("velocity")
             self.find(loc, "speed", f"fix {fid}: the wall moves (shear) at {v:g} m/s", v)

@@ -97,6 +97,22 @@ class GivenStiffness(NamedTuple):
         return g if self.absolute else effective_mass * g
 
 
+class Tangential(NamedTuple):
+    """The tangential model of a contact as LIGGGHTS 3.8 runs it.
+
+    ``model``: ``off`` (no tangential force: LIGGGHTS 3.8's default when the pair style or wall
+    names none; it then runs without coefficientFriction), ``no_history`` (a Coulomb-capped dashpot
+    F_t = -min(mu |F_n|, gamma_t |v_t|) v_t/|v_t|, no spring: src/tangential_model_no_history.h) or
+    ``history`` (the spring with history and the Coulomb cap: src/tangential_model_history.h).
+    ``damping``: the normal model's ``tangential_damping`` (default on). ``kt_to_kn_user``: hooke's
+    ``ktToKnUser`` (on: k_t = 2/7 k_n; off, the default: k_t = k_n; src/normal_model_hooke.h).
+    """
+
+    model: str = "off"
+    damping: bool = True
+    kt_to_kn_user: bool = False
+
+
 class WallSpec(NamedTuple):
     """A wall particles can hit: its material type, its kind, where it is defined, its own law.
 
@@ -116,6 +132,7 @@ class WallSpec(NamedTuple):
     limit_force: bool = False
     fix_id: str = ""
     stiffness: GivenStiffness | None = None     # model hooke/stiffness: its kn and damping
+    tangential: Tangential = Tangential()       # this wall's own tangential model
 
 
 class TimestepCheck(NamedTuple):
@@ -159,7 +176,7 @@ class RunState:
     active during this run: nothing moves, so no collision happens in it. ``immobile`` holds
     the classes no active integrator moves (in no integrated group, or held by ``fix
     freeze``): a base layer. Mobility is per run: a class can move in one run and not in
-    another.
+    another. ``tangential`` is the pair style's :class:`Tangential` model (each wall has its own).
     """
 
     location: Location
@@ -176,6 +193,7 @@ class RunState:
     immobile: frozenset = frozenset()
     stiffness: GivenStiffness | None = None     # the pair style is model hooke/stiffness
     friction_matrix: tuple = ()                 # coefficientFriction; () when the script gives none
+    tangential: Tangential = Tangential()       # the pair style's tangential model
 
     def restitution(self, type_a: int, type_b: int) -> float:
         """Coefficient of restitution LIGGGHTS uses between atom types ``type_a`` and ``type_b``."""
@@ -200,7 +218,7 @@ class RunState:
         """What decides the contacts and the step: equal keys, same check (location aside)."""
         return (self.timestep_s, self.model, self.limit_force, self.characteristic_velocity, self.stiffness,
                 tuple(sorted(self.materials.items())), self.restitution_matrix, self.friction_matrix,
-                _classes_key(self.particle_classes, self), _walls_key(self.walls))
+                _classes_key(self.particle_classes, self), _walls_key(self.walls), self.tangential)
 
 
 def _classes_key(classes, run) -> tuple:
@@ -208,7 +226,7 @@ def _classes_key(classes, run) -> tuple:
 
 
 def _walls_key(walls) -> tuple:
-    return tuple((w.atom_type, w.kind, w.model, w.limit_force, w.stiffness) for w in walls)
+    return tuple((w.atom_type, w.kind, w.model, w.limit_force, w.stiffness, w.tangential) for w in walls)
 
 
 @dataclass(frozen=True)

@@ -57,6 +57,8 @@ class Wall:
     limit_force: bool | None
     stiffness: str | None = None    # model hooke/stiffness: its damping, see Pair
     tangential: str | None = None   # the tangential model the fix names (None: none named)
+    tangential_damping: bool = True     # tangential_damping on|off
+    kt_to_kn_user: bool = False         # hooke: ktToKnUser on|off
 
 
 @dataclass
@@ -71,6 +73,8 @@ class Pair:
     style: str
     stiffness: str | None = None
     tangential: str | None = None   # the tangential model named (None: LIGGGHTS' default)
+    tangential_damping: bool = True     # tangential_damping on|off
+    kt_to_kn_user: bool = False         # hooke: ktToKnUser on|off
 
 
 @dataclass

@@ -17,7 +17,7 @@ from dataclasses import replace
 from ..errors import DemdtInputError
 from ..model.materials import DEFAULT_FRICTION, Material
 from .core import LIGGGHTS_DEFAULT_TIMESTEP, MAX_RUN_STATES
-from .model import GivenStiffness, Location, ParticleClass, RunState, ScriptSetup, WallSpec
+from .model import GivenStiffness, Location, ParticleClass, RunState, ScriptSetup, Tangential, WallSpec
 
 # cgs -> SI factors for the quantities the check uses
 CGS_TO_SI = {"length": 0.01, "density": 1000.0, "pressure": 0.1, "velocity": 0.01}
@@ -92,9 +92,13 @@ class Snapshots:
 
         mobility = self.current_classes(loc, L, RHO)
         classes = list(mobility)
+        pair_tangential = Tangential(pair.tangential or "off", pair.tangential_damping, pair.kt_to_kn_user)
+        # a wall that names no model takes the pair style's (tangential model included)
         walls = [WallSpec(w.atom_type, w.kind, w.loc, w.model or pair.model, bool(w.limit_force), w.fix_id,
                           self.given_stiffness(w.stiffness, w.loc) if w.model else
-                          self.given_stiffness(pair.stiffness, pair.loc))
+                          self.given_stiffness(pair.stiffness, pair.loc),
+                          Tangential(w.tangential or "off", w.tangential_damping, w.kt_to_kn_user)
+                          if w.model or w.tangential else pair_tangential)
                  for w in self.walls]
         used: dict[int, Location] = {}
         for c in classes:
@@ -127,6 +131,7 @@ class Snapshots:
                         materials=materials, restitution_matrix=matrix, friction_matrix=friction,
                         particle_classes=tuple(classes), walls=tuple(walls),
                         integrated=bool(self.integrators),
+                        tangential=pair_tangential,
                         immobile=frozenset(c for c, moving in mobility.items() if not moving))
 
     def given_stiffness(self, damping: str | None, loc: Location) -> GivenStiffness | None:
