@@ -9,7 +9,7 @@ import pytest
 
 from demdt import DemdtInputError, Material
 from demdt.liggghts import (
-    Location, ParticleClass, ScriptError, WallSpec, evaluate_formula,
+    Location, ParticleClass, ScriptError, Tangential, WallSpec, evaluate_formula,
     parse_script, parse_text,
 )
 from reader_helpers import (  # noqa: F401  (no_hang is an autouse fixture)
@@ -141,7 +141,8 @@ def test_result_types_are_frozen_and_tuples(tmp_path):
     assert (origin, size_note) == ("template", "")
     assert s.runs[0].moves(c)
     assert isinstance(s.walls[0], WallSpec)
-    assert s.walls[0] == (2, "zplane", Location(tmp_path / "in.base", 12), "hertz-mindlin", False, "w", None)
+    assert s.walls[0] == (2, "zplane", Location(tmp_path / "in.base", 12), "hertz-mindlin", False, "w", None,
+                          Tangential("history"))
     assert isinstance(s.runs, tuple) and isinstance(s.findings, tuple)
     assert str(src) == "in.base:10"
 
