@@ -106,7 +106,8 @@ class Evaluator:
         if self.oblique and self.pair.friction > 0.0:
             from ..laws.tangential import tangential_constants, tangential_stiffness
 
-            tc = tangential_constants(self.pair, self.constants, self.pair.friction)
+            tc = tangential_constants(self.pair, self.constants, self.pair.friction,
+                                      stiffness_ratio=self.opts.get("tangential_stiffness_ratio"))
             d = self.law.continuous(self.pair, self.constants, velocity).max_overlap
             h = 1e-6 * d
 

@@ -82,7 +82,7 @@ def recommend(pairs: ContactSet | list[Pair] | Pair | None = None, *, material: 
               damping: str = "formula", target_error: float = DEFAULT_TARGET_ERROR, phase="worst",
               metric: str | list = DEFAULT_METRICS, speeds: int = 5, phases: int = 24,
               impact_angle=0.0, angles: int = DEFAULT_ANGLES, spin_a: float = 0.0, spin_b: float = 0.0,
-              rules_table: bool = True, packing_depth=None, static_overlap=None,
+              tangential_damping: bool = True, tangential_stiffness_ratio=None, rules_table: bool = True, packing_depth=None, static_overlap=None,
               coordination=None) -> Recommendation:
     """The largest safe DEM time step (s) for a set of pairs, a speed range and an error target.
 
@@ -104,6 +104,9 @@ def recommend(pairs: ContactSet | list[Pair] | Pair | None = None, *, material: 
         ``[run]`` take :data:`~demdt.model.options.DEFAULT_ANGLE_RANGE` (0-80 degrees) through
         :class:`~demdt.model.options.RunOptions`. spin_a, spin_b : initial spins about +z
         (rad/s; spin_b only for sphere pairs). Friction: each pair's (:attr:`demdt.Pair.friction`).
+    tangential_damping, tangential_stiffness_ratio : the tangential law's options of
+        :func:`demdt.collide` (LIGGGHTS ``tangential_damping``; the linear law's k_t/k_n, default 2/7;
+        ``demdt check`` passes a script's).
     Law and integrator options as in :func:`demdt.collide`; for the linear law's ``liggghts``
     stiffness rule, ``characteristic_velocity`` defaults to v_max (what a LIGGGHTS user would set).
     packing_depth (m) or static_overlap (m), and coordination: cap the step at a packed bed's stability
@@ -146,6 +149,8 @@ def recommend(pairs: ContactSet | list[Pair] | Pair | None = None, *, material: 
     opts = dict(law=lawobj.name, stiffness=stiffness, stiffness_rule=stiffness_rule,
                 characteristic_velocity=characteristic_velocity, integrator=integ.name, no_tension=bool(no_tension),
                 damping=damping)
+    if not tangential_damping or tangential_stiffness_ratio is not None:  # the defaults stay out of opts
+        opts.update(tangential_damping=bool(tangential_damping), tangential_stiffness_ratio=tangential_stiffness_ratio)
 
     distinct, which = unique_pairs(pair_list)  # which[i]: the distinct pair of row i
     evaluators = [Evaluator(p, lawobj, opts, speed_values, angle_values, spins, phase_values, phase, metric_names)
