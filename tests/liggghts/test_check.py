@@ -297,12 +297,12 @@ def test_cli_exit_codes_and_flags(capsys):
 # errors next to the target: never printed as the target when they differ from it
 
 def test_headline_error_is_never_rounded_onto_the_target():
-    # at 0.5-1 m/s the worst error is 10.433 %: with a 10.4 % target, 3 digits printed it as the target
-    first = check("uniform_1e-5.in", velocities=(0.5, 1.0))
+    # head-on at 0.5-1 m/s the worst error is 10.433 %: with a 10.4 % target, 3 digits printed it as the target
+    first = check("uniform_1e-5.in", velocities=(0.5, 1.0), impact_angle=0)
     worst = max(c.script_worst_error_percent for c in first.contacts)
     target = float(f"{worst:.3g}")
     assert worst > target
-    r = check("uniform_1e-5.in", velocities=(0.5, 1.0), target_error=target / 100)
+    r = check("uniform_1e-5.in", velocities=(0.5, 1.0), target_error=target / 100, impact_angle=0)
     assert r.status == "too-large"
     assert f"gives {worst:.4g} % error" in r.message and f"(target {target:g} %)" in r.message
     assert f"gives {target:g} % error" not in r.message

@@ -65,7 +65,7 @@ def test_each_wall_keeps_its_own_law():
     contacts, _, _ = script_contacts([state([MOBILE], [FLOOR, soft_wall], limit_force=True)])
     assert [c.law for c in contacts] == [ContactLaw("hertz-mindlin", True, None),
                                           ContactLaw("hertz-mindlin", False, None),
-                                          ContactLaw("linear", True, 2.0)]
+                                          ContactLaw("linear", True, 2.0, tangential_stiffness_ratio=1.0)]
 
 
 def test_identical_contacts_merge_across_runs_at_their_largest_step():
@@ -137,12 +137,13 @@ def _damping(contact):
 def test_hooke_stiffness_gives_the_linear_law_with_kn_and_the_scripts_damping(tmp_path):
     contacts, problems = _stiff_contacts(tmp_path)
     (sphere, wall) = contacts
-    assert not problems and sphere.law == ContactLaw("linear", False, None, stiffness=2000.0)
+    assert not problems and sphere.law == ContactLaw("linear", False, None, stiffness=2000.0, tangential="history",
+                                                     tangential_stiffness_ratio=1.0)
     assert _damping(sphere) == pytest.approx(0.05, rel=1e-12)        # gamman_abs of types 1-1, N s/m
     m = sphere.pair.effective_mass
     zeta = 0.05 / (2 * math.sqrt(m * 2000.0))
     assert sphere.pair.restitution == pytest.approx(math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2)), rel=1e-14)
-    assert wall.law == ContactLaw("hertz-mindlin", False, None) and wall.pair.restitution == 0.5
+    assert wall.law == ContactLaw("hertz-mindlin", False, None, tangential="history") and wall.pair.restitution == 0.5
     # the wall with model hooke/stiffness too: kn and gamman_abs of types 1-2
     contacts, _ = _stiff_contacts(tmp_path, ("wall/gran model hertz", "wall/gran model hooke/stiffness"),
                                   ("zplane 0.0", "zplane 0.0 absolute_damping on"))

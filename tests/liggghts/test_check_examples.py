@@ -59,15 +59,22 @@ def test_matches_collide_and_recommend_directly(mill_check):
 
     s = parse_script(EXAMPLES / "ball_mill.liggghts")
     small = s.particle_classes[1]
-    wall = demdt.Pair.sphere_wall(s.material_for(small), small.radius, s.materials[2], restitution=0.70)
-    speeds = np.geomspace(0.5, 12.0, 5)
-    res = collide(pair=wall, velocity=speeds[:, None], dt=5e-6, phase=(np.arange(24) / 24)[None, :],
-                  law="hertz-mindlin", no_tension=False, integrator="velocity-verlet")
     row = mill_check.contacts[4]
     assert row.kind == "sphere-wall" and row.class_a == 1 and row.no_tension is False
-    assert row.script_error_percent == pytest.approx(tuple(res.error_percent.max(axis=1)), rel=1e-12)
-    rec = recommend([wall], velocity=(0.5, 12.0), no_tension=False, rules_table=False)
+    assert row.tangential == "history" and row.tangential_spring and row.friction == s.runs[0].friction(1, 2)
+    wall = demdt.Pair.sphere_wall(s.material_for(small), small.radius, s.materials[2], restitution=0.70,
+                                  friction=row.friction)
+    # impact speeds |V| x the default angles 0, 10, ..., 80 deg: the normal motion is the head-on one at V cos
+    speeds, theta = np.geomspace(0.5, 12.0, 5), np.radians(np.linspace(0.0, 80.0, 9))
+    normal = speeds[:, None] * np.cos(theta)[None, :]
+    normal[:, 0] = speeds
+    res = collide(pair=wall, velocity=normal[:, :, None], dt=5e-6, phase=(np.arange(24) / 24)[None, None, :],
+                  law="hertz-mindlin", no_tension=False, integrator="velocity-verlet")
+    assert row.script_error_percent == pytest.approx(tuple(res.error_percent.max(axis=(1, 2))), rel=1e-12)
+    rec = recommend([wall], velocity=(0.5, 12.0), no_tension=False, rules_table=False, impact_angle=(0.0, 80.0))
     assert row.recommended_dt_s == pytest.approx(rec.dt_s, rel=1e-9)
+    assert (row.binding_metric, row.binding_angle_deg) == (rec.binding.metric, rec.binding.impact_angle_deg)
+    assert row.stability_limit_s == pytest.approx(rec.stability_limit_s, rel=1e-12)
 
 
 def test_liggghts_hertz_figure(mill_check):

@@ -112,12 +112,28 @@ def test_stated_speed_raises_the_range_and_is_named():
 # ---------------------------------------------------------------------------------------
 # models with given stiffness: hooke/stiffness is checked, hertz/stiffness is unsupported
 
-def test_hooke_stiffness_script_gets_a_verdict():
-    r = check_script(SCRIPTS / "hooke_stiffness.in", velocities=(0.5, 1.0), speeds=3, phases=8)
+def test_hooke_stiffness_script_gets_a_verdict(tmp_path):
+    # without a tangential model (LIGGGHTS' default: no tangential force) the contact is checked exactly
+    text = (SCRIPTS / "hooke_stiffness.in").read_text().replace("hooke/stiffness tangential history",
+                                                                "hooke/stiffness")
+    (tmp_path / "off.in").write_text(text)
+    r = check_script(tmp_path / "off.in", velocities=(0.5, 1.0), speeds=3, phases=8)
     assert r.status == "ok" and r.exit_code == 0
     sphere = next(c for c in r.contacts if c.kind == "sphere-sphere")
-    assert sphere.law == "linear" and sphere.stiffness_n_m == 2000.0
+    assert sphere.law == "linear" and sphere.stiffness_n_m == 2000.0 and sphere.tangential == "off"
     assert "model hooke/stiffness, kn 2000 N/m" in format_check(r)
+
+
+def test_hooke_stiffness_with_tangential_history_is_incomplete():
+    # its tangential spring and dashpot are the script's kt and gammat, which demdt does not read: the
+    # tangential-rotational stability limit is unknown; the normal motion is still checked
+    r = check_script(SCRIPTS / "hooke_stiffness.in", velocities=(0.5, 1.0), speeds=3, phases=8)
+    assert r.status == "incomplete" and r.exit_code == 3
+    assert "model hooke/stiffness with tangential history" in r.message and "kt, gammat" in r.message
+    sphere = next(c for c in r.contacts if c.kind == "sphere-sphere")
+    assert sphere.status == "ok" and not sphere.tangential_spring
+    wall = next(c for c in r.contacts if c.kind == "sphere-wall")
+    assert wall.tangential_spring and "#1 type 1" in r.message and "wall" not in r.message.split("not checked")[0]
 
 
 def test_hertz_stiffness_is_incomplete_not_bad_input(tmp_path):

@@ -1,4 +1,4 @@
-"""``demdt check SCRIPT [--velocity 0.5..10] [--target-error 5%] [--radius R --density RHO] [--json]``.
+"""``demdt check SCRIPT [--velocity 0.5..10] [--target-error 5%] [--impact-angle 0..80deg] [--metric ...] [--json]``.
 
 The command-line front end of :func:`demdt.liggghts.check.check_script`: flags parsed into SI
 values here, the verdict printed (text or JSON) and returned as the exit code (docs/cli.md).
@@ -10,8 +10,9 @@ import json
 
 from ..errors import DemdtInputError
 
-CHECK_FIELDS = ("velocity", "target_error", "phase", "speeds", "phases")
-"""The question options ``demdt check`` takes (the metric is the restitution error)."""
+CHECK_FIELDS = ("velocity", "target_error", "phase", "metric", "speeds", "phases", "impact_angle", "angles")
+"""The question options ``demdt check`` takes, the same :class:`~demdt.model.options.RunOptions`
+fields and flags as ``demdt recommend``'s (the law and the integrator are the script's)."""
 
 
 def configure_parser(p) -> None:
@@ -79,7 +80,8 @@ def check_from_args(args):
     try:
         result = check_script(args.script, opts.velocity if args.velocity is not None else None, opts.target_error,
                               variables=variables, phase=opts.phase, speeds=opts.speeds, phases=opts.phases,
-                              radius=radius, density=density)
+                              radius=radius, density=density, impact_angle=opts.impact_angle, angles=opts.angles,
+                              metric=opts.metric)
     except DemdtInputError as exc:
         raise flag_error(exc) from None
     return result

@@ -39,11 +39,12 @@ unreliable 3. A step known to be too large outranks 3.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
 from .. import exitcodes
+from .. import metrics as M
 from ..errors import DemdtInputError, check_real
 from ..jsonout import json_safe
 from ..model.options import DEFAULT_SPEED_RANGE, DEFAULT_TARGET_ERROR, RunOptions
@@ -97,6 +98,17 @@ class ContactCheck:
     status: str                             # ok | marginal | too-large | unreachable
     note: str = ""                          # why it is unreachable, when it is
     stiffness_n_m: float | None = None      # model hooke/stiffness: the kn of this contact (N/m)
+    tangential: str = "off"                 # the script's tangential model: off | no_history | history
+    tangential_damping: bool = True         # tangential_damping on
+    tangential_stiffness_ratio: float | None = None   # linear law: k_t/k_n as LIGGGHTS runs it (hooke: 1)
+    tangential_spring: bool = False         # evaluated with the tangential spring (history and mu > 0);
+                                            # else head-on-equivalent (mu = 0: no tangential force in the kernel)
+    metrics: tuple = ("restitution",)       # the metrics this contact is held to
+    script_worst_angle_deg: float = 0.0     # impact angle of the worst error of the script's step
+    script_worst_metric: str = "restitution"
+    binding_metric: str = "restitution"     # what sets recommended_dt_s: a metric of ``metrics`` or stability
+    binding_angle_deg: float = 0.0          # impact angle where recommended_dt_s binds
+    stability_limit_s: float = math.nan     # the integrator's limit (tangential-rotational mode included)
 
 
 @dataclass(frozen=True)
@@ -150,7 +162,7 @@ class ScriptCheck:
                                             # when every contact is reachable; NaN when none is)
     binding_contact: str
     binding_contact_index: int | None       # index into contacts
-    binding_metric: str                     # restitution | stability | "" (no contact)
+    binding_metric: str                     # a metric of ``metric`` | stability | "" (no contact)
     binding_speed_m_s: float
     target_error_percent: float
     velocity_range_m_s: tuple
@@ -182,6 +194,10 @@ class ScriptCheck:
     warnings: tuple = ()                    # shown next to the verdict
     source_files: tuple = ()
     notes: tuple = field(default=())
+    metric: str = "restitution"             # the metric set the step is held to (comma-separated)
+    impact_angle_range_deg: tuple = (0.0, 0.0)
+    impact_angles_deg: tuple = (0.0,)
+    binding_angle_deg: float = math.nan     # impact angle of the binding contact's binding case
 
     @property
     def exit_code(self) -> int:
@@ -202,7 +218,8 @@ class ScriptCheck:
 # ---------------------------------------------------------------------------------------
 def check_script(path, velocities=None, target_error: float = DEFAULT_TARGET_ERROR, *, variables: dict | None = None,
                  phase="worst", speeds: int = 5, phases: int = 24, radius: float | None = None,
-                 density: float | None = None, setup: ScriptSetup | None = None) -> ScriptCheck:
+                 density: float | None = None, setup: ScriptSetup | None = None, impact_angle=None,
+                 angles: int | None = None, metric=None) -> ScriptCheck:
     """Check the time step of the LIGGGHTS input script at ``path``.
 
     velocities : None (default range, see the module doc), one speed, or (v_min, v_max) in m/s
@@ -214,13 +231,22 @@ def check_script(path, velocities=None, target_error: float = DEFAULT_TARGET_ERR
     radius, density : m, kg/m^3 -- size and density of the particles the script reads from
         ``read_restart``/``read_data`` or pours without sizes (both needed together).
     setup : an already parsed :class:`ScriptSetup` (then ``path`` only labels the report).
+    impact_angle, angles, metric : the impact-angle axis (degrees from the normal, a range or one
+        angle; ``velocities`` are then impact speeds |V|), its count and the metric(s) the step is held
+        to, as for :func:`demdt.recommend`; None: the defaults of
+        :class:`~demdt.model.options.RunOptions` (``demdt recommend``'s: 0-80 degrees, 9 angles,
+        restitution).
 
     Raises :class:`demdt.DemdtInputError` (a :class:`ScriptError` naming file and line for
     script problems).
     """
+    question = dict(impact_angle=impact_angle, angles=angles, metric=metric)
     opts = RunOptions(target_error=target_error, velocity=DEFAULT_SPEED_RANGE if velocities is None else velocities,
-                      phase=phase, speeds=speeds, phases=phases)
+                      phase=phase, speeds=speeds, phases=phases,
+                      **{k: v for k, v in question.items() if v is not None})
     target, phase, n_speeds, n_phases = opts.target_error, opts.phase, opts.speeds, opts.phases
+    a_lo, a_hi = opts.impact_angle
+    angle_values = np.linspace(a_lo, a_hi, opts.angles) if a_lo != a_hi and opts.angles > 1 else np.array([a_hi])
     phase_values = (np.arange(n_phases) / n_phases) if isinstance(phase, str) else np.array([phase])
     if (radius is None) != (density is None):
         given, missing = ("radius", "density") if density is None else ("density", "radius")
@@ -257,9 +283,11 @@ def check_script(path, velocities=None, target_error: float = DEFAULT_TARGET_ERR
     v_lo, v_hi, v_note = _velocity_range(None if velocities is None else opts.velocity, setup, runs, findings)
     speed_values = np.geomspace(v_lo, v_hi, n_speeds) if n_speeds > 1 and v_hi > v_lo else np.array([v_hi])
     grid = dict(speed_values=speed_values, phase_values=phase_values, phase=phase, target=target,
-                v_range=(v_lo, v_hi), n_speeds=n_speeds, n_phases=n_phases)
+                v_range=(v_lo, v_hi), n_speeds=n_speeds, n_phases=n_phases, angle_values=angle_values,
+                angle_range=opts.impact_angle, metrics=tuple(opts.metric.split(",")))
     labels = [_class_label(k, c) for k, c in enumerate(classes)]
-    rows, groups = _evaluate(contacts, labels, walls, grid)
+    rows, not_evaluated = _evaluate(contacts, labels, walls, grid)
+    incomplete += not_evaluated
 
     dt_max = max(r.timestep_s for r in runs)
     lig = _liggghts_hertz(runs, classes, labels, user, v_hi)
@@ -272,7 +300,8 @@ def check_script(path, velocities=None, target_error: float = DEFAULT_TARGET_ERR
     warn_c = max(x.fraction_of_correct_hertz for x in lig) > fh if tc and lig else None
 
     # ---- verdict --------------------------------------------------------------------------------
-    rec_dt, rec_err, b_idx, b_metric, b_speed = _overall(groups, rows)
+    rec_dt, rec_err, b_idx = _overall(rows)
+    b = rows[b_idx] if b_idx is not None else None
     validity = _validity(rows, b_idx if math.isfinite(rec_dt) else None, v_lo, v_hi)
     present = {r.status for r in rows}
     if incomplete:
@@ -280,7 +309,7 @@ def check_script(path, velocities=None, target_error: float = DEFAULT_TARGET_ERR
     if validity is not None and not validity.reliable:
         present.add("unreliable")
     status = next(s for s in _PRECEDENCE if s in present or s == "ok")
-    reach_dt = _reachable_dt(groups)
+    reach_dt = _reachable_dt(rows)
     envelope_note = _envelope_warning(validity, status, rows, b_idx, v_lo, v_hi) if validity is not None else ""
     if envelope_note and status != "unreliable":
         warnings.append(envelope_note)
@@ -289,7 +318,8 @@ def check_script(path, velocities=None, target_error: float = DEFAULT_TARGET_ERR
         script=str(setup.path), status=status, message=message, timestep_s=dt_max,
         recommended_dt_s=rec_dt, recommended_error_percent=rec_err, recommended_dt_reachable_s=reach_dt,
         binding_contact=rows[b_idx].label if b_idx is not None else "", binding_contact_index=b_idx,
-        binding_metric=b_metric, binding_speed_m_s=b_speed, target_error_percent=100.0 * target,
+        binding_metric=b.binding_metric if b else "", binding_speed_m_s=b.binding_speed_m_s if b else math.nan,
+        target_error_percent=100.0 * target,
         velocity_range_m_s=(v_lo, v_hi), velocity_note=v_note, model=setup.model, integrator=setup.integrator,
         no_tension=setup.limit_force,
         characteristic_velocity_m_s=setup.characteristic_velocity if setup.model == "linear" else None,
@@ -307,7 +337,9 @@ def check_script(path, velocities=None, target_error: float = DEFAULT_TARGET_ERR
         immobile_classes=tuple(k for k, c in enumerate(classes)
                                if not any(c in r.particle_classes and r.moves(c) for r in runs)),
         incomplete=tuple(incomplete), warnings=tuple(warnings), source_files=tuple(setup.source_files),
-        notes=tuple(setup.notes))
+        notes=tuple(setup.notes), metric=opts.metric, impact_angle_range_deg=tuple(opts.impact_angle),
+        impact_angles_deg=tuple(float(a) for a in angle_values),
+        binding_angle_deg=b.binding_angle_deg if b else math.nan)
 
 
 def _user_classes(unknown, radius, density, setup, runs) -> tuple:
@@ -327,81 +359,177 @@ def _user_classes(unknown, radius, density, setup, runs) -> tuple:
 
 
 def _evaluate(contacts: tuple, labels, walls, grid) -> tuple[list, list]:
-    """ContactCheck per contact (in order) and one (recommendation, representative indices) per group."""
+    """ContactCheck per contact (in order), and what could not be evaluated (for ``incomplete``).
+
+    Each contact is evaluated as the script runs it: the impact speeds x angles x phases of ``grid``
+    with its pair's friction when it runs ``tangential history`` (the spring demdt's kernel has),
+    with mu = 0 when it runs ``tangential off`` (no tangential force) or ``no_history`` (a capped
+    dashpot demdt has no model of: its normal motion is the same with mu = 0, its tangential
+    metrics are not evaluated). :func:`demdt.recommend` runs once per similarity group
+    (:func:`_similarity_key`) on its contact of shortest contact time; the others scale with t_c.
+    """
     from ..advisor import recommend
-    from ..batch import collide
+    from ..advisor.cases import Evaluator
     from ..laws import get_law, hertz
 
-    speed_values, phase_values = grid["speed_values"], grid["phase_values"]
+    speed_values, phase_values, angle_values = grid["speed_values"], grid["phase_values"], grid["angle_values"]
     v_lo, v_hi = grid["v_range"]
     tgt = 100.0 * grid["target"]
-    by_law: dict = {}
+    prepared, groups, missing = [], {}, {}
     for i, c in enumerate(contacts):
-        by_law.setdefault(c.law, []).append(i)
-    rows: list = [None] * len(contacts)
-    groups = []
-    for law, members in by_law.items():
+        law, p = c.law, c.pair
         lawobj = get_law(law.law)
-        opts = law.kwargs()
-        # the script's step, every contact of the group in one batched run: shape (speed, phase, contact)
-        res = collide(pair=[contacts[i].pair for i in members], velocity=speed_values[:, None, None],
-                      dt=np.array([contacts[i].timestep_s for i in members]), phase=phase_values[None, :, None], **opts)
-        err = np.where(res.ok, res.error_percent, np.inf)
-        per_speed = err.mean(axis=1) if grid["phase"] == "mean" else err.max(axis=1)
-        consts = [lawobj.constants(contacts[i].pair, no_tension=law.no_tension, damping="formula",
-                                   characteristic_velocity=law.characteristic_velocity, stiffness=law.stiffness)
-                  for i in members]
-        t_c = [lawobj.contact_time(contacts[i].pair, q, v_hi) for i, q in zip(members, consts)]
-        # recommend on the shortest contact of each restitution; the others scale with t_c (module doc)
-        reps: dict = {}
-        for m, i in enumerate(members):
-            e = contacts[i].pair.restitution
-            if e not in reps or t_c[m] < t_c[reps[e]]:
-                reps[e] = m
-        rep_list = list(reps.values())
-        rec = recommend([contacts[members[m]].pair for m in rep_list], velocity=(v_lo, v_hi),
-                        target_error=grid["target"], phase=grid["phase"], speeds=grid["n_speeds"],
-                        phases=grid["n_phases"], rules_table=False, **opts)
-        groups.append((rec, [members[m] for m in rep_list]))
-        rep_rows = {contacts[members[m]].pair.restitution: (m, pr) for m, pr in zip(rep_list, rec.pairs)}
-        for m, i in enumerate(members):
-            c, p = contacts[i], contacts[i].pair
-            rm, pr = rep_rows[p.restitution]
-            reachable = pr.status == "ok"
-            # the collision-error step capped at the integrator's stability limit, both scaled from the representative
-            rec_dt = min(pr.dt_s, pr.stability_limit_s) * t_c[m] / t_c[rm] if reachable else math.nan
-            k = int(np.argmax(per_speed[:, m]))
-            worst = float(per_speed[k, m])
-            wstat = "ok" if np.all(res.ok[k, :, m]) else str(res.status[k, int(np.argmax(err[k, :, m])), m])
-            if not reachable:
-                status = "unreachable"
-            elif worst >= tgt:
-                status = "too-large"
-            elif c.timestep_s > rec_dt:
-                status = "marginal"
-            else:
-                status = "ok"
-            t_hertz = hertz.contact_time(p.effective_mass, hertz.hertz_coefficient(
-                p.effective_youngs_modulus, p.effective_radius), v_hi)
-            cont = lawobj.continuous(p, consts[m], v_hi)
-            ratio = overlap_ratio(cont.max_overlap, p)
-            rows[i] = ContactCheck(
-                label=_contact_label(c, labels, walls), kind=c.kind, class_a=c.occurrences[0].class_a,
-                class_b=c.occurrences[0].class_b,
-                wall_type=walls[c.occurrences[0].wall].atom_type if c.pair.is_wall else None,
-                wall_index=c.occurrences[0].wall, runs=c.runs, law=law.law, no_tension=law.no_tension,
-                characteristic_velocity_m_s=law.characteristic_velocity, timestep_s=c.timestep_s,
-                restitution=p.restitution, friction=p.friction, speeds_m_s=tuple(float(v) for v in speed_values),
-                script_error_percent=tuple(float(x) for x in per_speed[:, m]), script_worst_error_percent=worst,
-                script_worst_speed_m_s=float(speed_values[k]), script_status=wstat, recommended_dt_s=rec_dt,
-                recommended_error_percent=pr.predicted_error_percent, binding_speed_m_s=pr.velocity_m_s,
-                rayleigh_time_s=p.rayleigh_time, hertz_time_s=t_hertz, contact_time_s=t_c[m],
-                fraction_of_rayleigh=c.timestep_s / p.rayleigh_time, fraction_of_hertz=c.timestep_s / t_hertz,
-                max_overlap_ratio=ratio, status=status,
-                envelope_speed_m_s=envelope_speed(lambda v: lawobj.continuous(p, consts[m], v).max_overlap, p, v_hi)
-                if ratio > OVERLAP_UNRELIABLE_RATIO else math.nan,
-                note="" if reachable else _unreachable_note(law, p, cont, tgt, pr), stiffness_n_m=law.stiffness)
-    return rows, groups
+        spring = law.has_tangential_spring and p.friction > 0.0
+        if spring and law.stiffness is not None:   # hooke/stiffness: k_t, gamma_t are its kt, gammat (not read)
+            missing.setdefault("hooke/stiffness", []).append(i)
+            spring = False
+        run_pair = p if spring else replace(p, friction=0.0)
+        names = grid["metrics"] if spring else tuple(n for n in grid["metrics"] if not _is_tangential(n))
+        if len(names) < len(grid["metrics"]):
+            if law.tangential == "no_history" and p.friction > 0.0:
+                missing.setdefault("no_history", []).append(i)
+            names = names or ("restitution",)
+        consts = lawobj.constants(p, no_tension=law.no_tension, damping="formula",
+                                  characteristic_velocity=law.characteristic_velocity, stiffness=law.stiffness)
+        cont = lawobj.continuous(p, consts, v_hi)
+        t_c = lawobj.contact_time(p, consts, v_hi)
+        key = _similarity_key(law, run_pair, names, spring, cont.max_overlap)
+        prepared.append((lawobj, run_pair, names, consts, cont, t_c, spring))
+        groups.setdefault(key, []).append(i)
+    recs = {}
+    for key, members in groups.items():
+        rep = min(members, key=lambda i: prepared[i][5])
+        run_pair, names = prepared[rep][1:3]
+        rec = recommend([run_pair], velocity=(v_lo, v_hi), target_error=grid["target"], phase=grid["phase"],
+                        speeds=grid["n_speeds"], phases=grid["n_phases"], impact_angle=grid["angle_range"],
+                        angles=len(angle_values), metric=",".join(names), rules_table=False,
+                        **contacts[rep].law.kwargs())
+        for i in members:
+            recs[i] = (rec, prepared[i][5] / prepared[rep][5])
+    rows = []
+    for i, c in enumerate(contacts):
+        law, p = c.law, c.pair
+        lawobj, run_pair, names, consts, cont, t_c, spring = prepared[i]
+        rec, scale = recs[i]
+        pr = rec.pairs[0]
+        reachable = rec.status == "ok"
+        rec_dt = rec.dt_s * scale if reachable else math.nan   # collision error capped at stability, scaled
+        ev = Evaluator(run_pair, lawobj, {**law.kwargs(), "stiffness_rule": "liggghts"}, speed_values,
+                       angle_values, (0.0, 0.0), phase_values, grid["phase"], names)
+        per_speed, worst_angle, worst_metric = _script_errors(ev, c.timestep_s, names, len(angle_values))
+        k = int(np.argmax(per_speed))
+        worst = float(per_speed[k])
+        wstat = "ok" if math.isfinite(worst) else _failed_status(ev, c.timestep_s, k, int(worst_angle[k]))
+        if not reachable:
+            status = "unreachable"
+        elif worst >= tgt:
+            status = "too-large"
+        elif c.timestep_s > rec_dt:
+            status = "marginal"
+        else:
+            status = "ok"
+        t_hertz = hertz.contact_time(p.effective_mass, hertz.hertz_coefficient(
+            p.effective_youngs_modulus, p.effective_radius), v_hi)
+        ratio = overlap_ratio(cont.max_overlap, p)
+        rows.append(ContactCheck(
+            label=_contact_label(c, labels, walls), kind=c.kind, class_a=c.occurrences[0].class_a,
+            class_b=c.occurrences[0].class_b,
+            wall_type=walls[c.occurrences[0].wall].atom_type if c.pair.is_wall else None,
+            wall_index=c.occurrences[0].wall, runs=c.runs, law=law.law, no_tension=law.no_tension,
+            characteristic_velocity_m_s=law.characteristic_velocity, timestep_s=c.timestep_s,
+            restitution=p.restitution, friction=p.friction, speeds_m_s=tuple(float(v) for v in speed_values),
+            script_error_percent=tuple(float(x) for x in per_speed), script_worst_error_percent=worst,
+            script_worst_speed_m_s=float(speed_values[k]), script_status=wstat, recommended_dt_s=rec_dt,
+            recommended_error_percent=rec.predicted_error_percent if reachable else pr.predicted_error_percent,
+            binding_speed_m_s=rec.binding.velocity_m_s,
+            rayleigh_time_s=p.rayleigh_time, hertz_time_s=t_hertz, contact_time_s=t_c,
+            fraction_of_rayleigh=c.timestep_s / p.rayleigh_time, fraction_of_hertz=c.timestep_s / t_hertz,
+            max_overlap_ratio=ratio, status=status,
+            envelope_speed_m_s=envelope_speed(lambda v: lawobj.continuous(p, consts, v).max_overlap, p, v_hi)
+            if ratio > OVERLAP_UNRELIABLE_RATIO else math.nan,
+            note="" if reachable else _unreachable_note(law, p, cont, tgt, pr), stiffness_n_m=law.stiffness,
+            tangential=law.tangential, tangential_damping=law.tangential_damping,
+            tangential_stiffness_ratio=law.tangential_stiffness_ratio, tangential_spring=spring,
+            metrics=names, script_worst_angle_deg=float(angle_values[int(worst_angle[k])]),
+            script_worst_metric=worst_metric[k], binding_metric=rec.binding.metric,
+            binding_angle_deg=rec.binding.impact_angle_deg, stability_limit_s=rec.stability_limit_s * scale))
+    incomplete = []
+    asked = ", ".join(n for n in grid["metrics"] if _is_tangential(n))
+    if "no_history" in missing:
+        incomplete.append(
+            "tangential no_history (a Coulomb-capped dashpot without a spring, LIGGGHTS "
+            f"tangential_model_no_history.h) is not modelled by demdt: the {asked} error of "
+            f"{_named(rows, missing['no_history'])} is not checked (their normal motion is, exactly: a fixed normal "
+            "does not feel the tangential force)")
+    if "hooke/stiffness" in missing:
+        incomplete.append(
+            "model hooke/stiffness with tangential history: its tangential spring and dashpot (kt, gammat per type "
+            "pair) are not read, so the tangential-rotational stability limit" + (f" and the {asked} error" if asked
+                                                                                 else "")
+            + f" of {_named(rows, missing['hooke/stiffness'])} {'are' if asked else 'is'} not checked (their normal "
+            "motion is)")
+    return rows, incomplete
+
+
+def _named(rows, indices) -> str:
+    labels = [rows[i].label for i in indices]
+    more = len(labels) - LISTED_CONTACTS
+    return ", ".join(labels[:LISTED_CONTACTS]) + (f" and {more} more" if more > 0 else "")
+
+
+def _similarity_key(law, pair, metric_names, spring: bool, max_overlap: float) -> tuple:
+    """Contacts with equal keys have the same collision in dimensionless form (lengths over the
+    elastic overlap scale, time over the contact time; docs/check.md, 'Similarity'), so their safe
+    steps scale with t_c(v_max).
+
+    Head-on (no tangential spring): the law options and the restitution. With the tangential spring
+    the stability limit adds the tangential-rotational mode, omega_t^2/omega_n^2 = 3.5 k_t/k_n: k_t/k_n
+    is 4 G*/E* (Mindlin) or the law's ratio (in ``law``), so G*/E* joins the key. A tangential metric
+    adds what the tangential motion depends on: mu, wall or sphere, the mass split m*/m_a (with the
+    lever arm L = R - delta/2 the contact point's mobility 1/m* + L_a^2/I_a + L_b^2/I_b is 3.5/m*
+    only at L = R) and delta_max/R_a, delta_max/R_b at v_max (the same at every speed for pairs of one
+    law). Ratios are rounded to 10 digits: size classes on a geometric grid give ratios equal to
+    round-off, and the answer moves by far less than that.
+    """
+    key = (law, pair.restitution, metric_names)
+    if spring:
+        key += (_digits(pair.effective_shear_modulus / pair.effective_youngs_modulus),)
+        if any(_is_tangential(n) for n in metric_names):
+            key += (pair.friction, pair.is_wall, _digits(pair.effective_mass / pair.mass_a),
+                    _digits(max_overlap / pair.radius_a), 0.0 if pair.is_wall else _digits(max_overlap / pair.radius_b))
+    return key
+
+
+def _is_tangential(name: str) -> bool:
+    return M.get_metric(name).kind == M.TANGENTIAL_KIND
+
+
+def _digits(x: float) -> float:
+    return float(f"{x:.10g}")
+
+
+def _script_errors(ev, dt: float, names, n_angles: int):
+    """The error (%) of the script's step per impact speed, worst (or mean) over phase and worst over
+    angle and the metrics of ``names``; with the angle index and the metric where it is worst. A
+    case that did not end cleanly is inf; a speed where no metric applies is NaN."""
+    errs = ev.metric_errors([dt], ev.phases, names)
+    per = {n: M.worst(e)[0] for n, e in errs.items()}               # (cases, phases) each
+    over_phase = {n: (x.mean(axis=1) if ev.phase_mode == "mean" else x.max(axis=1)).reshape(-1, n_angles)
+                  for n, x in per.items()}                          # (speeds, angles)
+    stack = np.stack([over_phase[n] for n in names])                # (metrics, speeds, angles)
+    flat = stack.transpose(1, 0, 2).reshape(stack.shape[1], -1)     # (speeds, metrics x angles)
+    arg = np.argmax(np.where(np.isnan(flat), -np.inf, flat), axis=1)
+    worst = flat[np.arange(len(flat)), arg]
+    worst = np.where(np.isneginf(worst), np.nan, worst)
+    return worst, arg % n_angles, [names[a // n_angles] for a in arg]
+
+
+def _failed_status(ev, dt: float, speed_index: int, angle_index: int) -> str:
+    """How the worst case of the script's step ended when it did not end cleanly (collide's status)."""
+    case = speed_index * len(ev.angles) + angle_index
+    res = ev.collisions([dt], ev.phases, tangential=ev.oblique and any(_is_tangential(n) for n in ev.metrics),
+                        cases=np.array([case]))
+    return str(res.status[np.unravel_index(int(np.argmin(res.ok)), res.shape)])
 
 
 def _unreachable_note(law, pair, cont, tgt, pr) -> str:
@@ -418,21 +546,21 @@ def _unreachable_note(law, pair, cont, tgt, pr) -> str:
             "what any step reaches")
 
 
-def _overall(groups, rows) -> tuple:
-    """(dt, error %, binding contact index, binding metric, binding speed) over all law groups."""
-    if not groups:
-        return math.nan, math.nan, None, "", math.nan
-    bad = [(rec, reps) for rec, reps in groups if rec.status != "ok"]
-    rec, reps = bad[0] if bad else min(groups, key=lambda g: g[0].dt_s)
-    idx = reps[rec.binding.pair_index]
+def _overall(rows) -> tuple:
+    """(dt, error %, binding contact index) over the contacts: the first contact no step makes safe
+    (dt and error NaN), else the one of smallest recommended step."""
+    if not rows:
+        return math.nan, math.nan, None
+    bad = [i for i, r in enumerate(rows) if r.status == "unreachable"]
     if bad:
-        return math.nan, math.nan, idx, rec.binding.metric, rec.binding.velocity_m_s
-    return rec.dt_s, rec.predicted_error_percent, idx, rec.binding.metric, rec.binding.velocity_m_s
+        return math.nan, math.nan, bad[0]
+    idx = min(range(len(rows)), key=lambda i: rows[i].recommended_dt_s)
+    return rows[idx].recommended_dt_s, rows[idx].recommended_error_percent, idx
 
 
-def _reachable_dt(groups) -> float:
-    """The smallest safe step of the law groups a step can make safe (NaN when none can)."""
-    return min((rec.dt_s for rec, _ in groups if rec.status == "ok"), default=math.nan)
+def _reachable_dt(rows) -> float:
+    """The smallest safe step of the contacts a step can make safe (NaN when none can)."""
+    return min((r.recommended_dt_s for r in rows if r.status != "unreachable"), default=math.nan)
 
 
 def _validity(rows, binding, v_lo, v_hi) -> Validity | None:

@@ -26,6 +26,9 @@ from ..model.pair import Pair
 
 __all__ = ["ContactLaw", "Occurrence", "ScriptContact", "script_contacts"]
 
+LIGGGHTS_KT_TO_KN = 0.285714286
+"""hooke's k_t/k_n with ``ktToKnUser on``: the literal of LIGGGHTS' src/normal_model_hooke.h (2/7 to 9 digits)."""
+
 
 @dataclass(frozen=True)
 class ContactLaw:
@@ -33,6 +36,11 @@ class ContactLaw:
 
     characteristic_velocity : m/s, the linear law's (``hooke``) stiffness speed; None for Hertz.
     stiffness : N/m, the linear law's given K (``hooke/stiffness``: kn of the type pair), else None.
+    tangential : the LIGGGHTS tangential model (:class:`~demdt.liggghts.model.Tangential` ``model``):
+        ``off`` (none named: no tangential force), ``no_history`` or ``history``.
+    tangential_damping : ``tangential_damping on`` (LIGGGHTS' default).
+    tangential_stiffness_ratio : the linear law's k_t/k_n as LIGGGHTS runs it (``hooke``: 1, or 2/7
+        with ``ktToKnUser on``; src/normal_model_hooke.h); None for Hertz (Mindlin, 8 G* sqrt(R* delta)).
     """
 
     law: str                                # "hertz-mindlin" | "linear"
@@ -40,11 +48,23 @@ class ContactLaw:
     characteristic_velocity: float | None
     integrator: str = "velocity-verlet"
     stiffness: float | None = None
+    tangential: str = "off"
+    tangential_damping: bool = True
+    tangential_stiffness_ratio: float | None = None
+
+    @property
+    def has_tangential_spring(self) -> bool:
+        """Whether the script runs the tangential spring with history that demdt's kernel runs
+        (``tangential history``); ``off`` has no tangential force, ``no_history`` a capped dashpot."""
+        return self.tangential == "history"
 
     def kwargs(self) -> dict:
-        """Keyword arguments of :func:`demdt.collide` / :func:`demdt.recommend` for this law."""
+        """Keyword arguments of :func:`demdt.collide` / :func:`demdt.recommend` for this law (the
+        tangential ones as LIGGGHTS runs them: ``tangential_engine`` liggghts is the default)."""
         return dict(law=self.law, no_tension=self.no_tension, characteristic_velocity=self.characteristic_velocity,
-                    integrator=self.integrator, damping="formula", stiffness=self.stiffness)
+                    integrator=self.integrator, damping="formula", stiffness=self.stiffness,
+                    tangential_damping=self.tangential_damping,
+                    tangential_stiffness_ratio=self.tangential_stiffness_ratio)
 
 
 @dataclass(frozen=True)
@@ -122,9 +142,11 @@ def script_contacts(runs, classes_of=None, problems: list | None = None) -> tupl
         if not run.materials or not run_classes:    # materials the reader could not give: a finding of its own
             continue
         pair_law = ContactLaw(run.model, bool(run.limit_force), run.characteristic_velocity
-                              if run.model == "linear" and run.stiffness is None else None)
+                              if run.model == "linear" and run.stiffness is None else None,
+                              **_tangential(run.model, run.tangential))
         wall_laws = [ContactLaw(w.model, bool(w.limit_force), run.characteristic_velocity
-                                if w.model == "linear" and w.stiffness is None else None) for w in run.walls]
+                                if w.model == "linear" and w.stiffness is None else None,
+                                **_tangential(w.model, w.tangential)) for w in run.walls]
         for c in run_contact_set(run, run_classes).contacts:
             ci = run_classes[c.class_a]
             if c.wall is None:
@@ -153,6 +175,17 @@ def script_contacts(runs, classes_of=None, problems: list | None = None) -> tupl
             _add(found, key, pair, law, run.timestep_s, occurrence)
     contacts = tuple(ScriptContact(p, law, dt, tuple(occ)) for p, law, dt, occ in found.values())
     return contacts, tuple(classes), tuple(walls)
+
+
+def _tangential(model: str, tangential) -> dict:
+    """The :class:`ContactLaw` tangential fields of a LIGGGHTS normal ``model`` (demdt's law name)
+    and its :class:`~demdt.liggghts.model.Tangential`: hooke's k_t = k_n, or 2/7 k_n with
+    ``ktToKnUser on`` (LIGGGHTS src/normal_model_hooke.h); Hertz takes Mindlin's from G* and R*."""
+    ratio = None
+    if model == "linear":
+        ratio = LIGGGHTS_KT_TO_KN if tangential.kt_to_kn_user else 1.0
+    return dict(tangential=tangential.model, tangential_damping=bool(tangential.damping),
+                tangential_stiffness_ratio=ratio)
 
 
 def run_contact_set(run, run_classes) -> ContactSet:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+from ..cli.format import format_angles
 from .check import LIGGGHTS_HERTZ_FACTOR, ScriptCheck, _fmt, _len, _pct
 
 HEADLINES = {"ok": "OK", "marginal": "MARGINAL", "too-large": "TIME STEP TOO LARGE", "unreachable": "NO SAFE STEP",
@@ -19,14 +20,18 @@ def format_check(r: ScriptCheck) -> str:
         f"demdt check {r.script}",
         f"  {_law_line(r)}",
         f"  speeds {r.velocity_range_m_s[0]:g}-{r.velocity_range_m_s[1]:g} m/s ({r.velocity_note}); "
-        f"target {r.target_error_percent:g} % (restitution error, eq 20), phase {r.phase}",
+        f"{format_angles(r.impact_angles_deg)}; target {r.target_error_percent:g} % ({_metric_text(r.metric)}), "
+        f"phase {r.phase}",
+        f"  {_tangential_line(r)}",
         "",
         f"{HEADLINES[r.status]}: {r.message}",
     ]
     lines += [f"  warning: {w}" for w in r.warnings]
     if r.contacts:
         binding = (f"binding: {r.binding_contact} at {r.binding_speed_m_s:.3g} m/s"
-                   + (", integrator stability" if r.binding_metric == "stability" else ""))
+                   + (f", {r.binding_angle_deg:g} deg" if len(r.impact_angles_deg) > 1 else "")
+                   + (", integrator stability" if r.binding_metric == "stability" else
+                      f", {r.binding_metric}" if "," in r.metric else ""))
         if math.isfinite(r.recommended_dt_s):
             err = _pct(r.recommended_error_percent, r.target_error_percent)
             rec = f"{_fmt(r.recommended_dt_s):>12}   (error {err}, {binding})"
@@ -56,6 +61,28 @@ def format_check(r: ScriptCheck) -> str:
         lines += ["", "  notes from reading the script:"]
         lines += [f"    {n}" for n in r.notes]
     return "\n".join(lines)
+
+
+def _metric_text(metric: str) -> str:
+    return "restitution error, eq 20" if metric == "restitution" else f"metrics {metric.replace(',', ', ')}"
+
+
+TANGENTIAL_NAMES = {"history": "tangential history (Mindlin spring with history, Coulomb cap)",
+                    "no_history": "tangential no_history (capped dashpot, no spring: not modelled; mu = 0 in demdt)",
+                    "off": "no tangential model (LIGGGHTS' default, no tangential force: head-on equivalent)"}
+
+
+def _tangential_line(r: ScriptCheck) -> str:
+    """The tangential models of the contacts and what each is checked as."""
+    used: dict = {}
+    for c in r.contacts:
+        text = TANGENTIAL_NAMES[c.tangential] + ("" if c.tangential_damping else ", tangential_damping off")
+        if c.tangential == "history" and not c.tangential_spring:
+            text += " with mu = 0: head-on equivalent"
+        used.setdefault(text, None)
+    if not used:
+        return "tangential: no contact checked"
+    return "tangential: " + "; ".join(used)
 
 
 def _law_text(law: str, no_tension: bool, characteristic_velocity: float | None, kn: tuple = ()) -> str:
@@ -89,16 +116,20 @@ def _contact_table(r: ScriptCheck) -> list:
     many_runs = len(r.runs) > 1
     many_laws = len({(c.law, c.no_tension, c.stiffness_n_m is None) for c in r.contacts}) > 1
     width = max(12, max(len(x) for x in short))
-    lines = ["", "  error of the script's step (%, worst over phase) at speeds (m/s):",
-             (f"    {'contact':<{width}} {head_sp}   {'demdt dt':>10} {'dt/T_R':>7} {'dt/T_H':>7} {'ovl/R':>7} "
-              f"{'mu':>5}  {'status':<11}" + (f" {'law':<14}" if many_laws else "")
+    oblique = len(r.impact_angles_deg) > 1 or r.impact_angles_deg[0] != 0.0
+    over = "worst over phase" + (" and impact angle" if oblique else "") + ("" if r.metric == "restitution"
+                                                                           else " and metric")
+    lines = ["", f"  error of the script's step (%, {over}) at impact speeds (m/s):",
+             (f"    {'contact':<{width}} {head_sp}   {'demdt dt':>10} {'binds':<16} {'dt/T_R':>7} {'dt/T_H':>7} "
+              f"{'ovl/R':>7} {'mu':>5}  {'status':<11}" + (f" {'law':<14}" if many_laws else "")
               + ("  runs" if many_runs else "")).rstrip()]
     for c, lab in zip(r.contacts, short):
-        errs = " ".join(f"{e:>7.3g}" if math.isfinite(e) else f"{'--':>7}" for e in c.script_error_percent)
+        errs = " ".join(f"{e:>7.3g}" if math.isfinite(e) else f"{'n/a' if math.isnan(e) else '--':>7}"
+                        for e in c.script_error_percent)
         short_law = "hooke/stiff" if c.stiffness_n_m is not None else SHORT_LAW[c.law]
         law = f" {short_law + (' limitForce' if c.no_tension else ''):<14}" if many_laws else ""
         runs = "  " + ",".join(str(k + 1) for k in c.runs) if many_runs else ""
-        lines.append((f"    {lab:<{width}} {errs}   {_fmt(c.recommended_dt_s):>10} "
+        lines.append((f"    {lab:<{width}} {errs}   {_fmt(c.recommended_dt_s):>10} {_binds(c):<16} "
                       f"{c.fraction_of_rayleigh:>7.3g} {c.fraction_of_hertz:>7.3g} {c.max_overlap_ratio:>7.2g} "
                       f"{c.friction:>5.3g}  {c.status:<11}{law}{runs}").rstrip())
     for k, w in enumerate(r.walls):
@@ -106,8 +137,16 @@ def _contact_table(r: ScriptCheck) -> list:
                      + (", limitForce on" if w.limit_force else ""))
     lines.append(f"    (T_R: Rayleigh time of the pair; T_H: exact Hertz contact time of the pair at "
                  f"{r.velocity_range_m_s[1]:g} m/s; ovl/R: max overlap / smaller radius there; "
-                 "mu: the pair's friction, which a head-on collision does not feel; '--': no clean rebound)")
+                 "binds: the metric (or the integrator's stability) and impact angle that set demdt's step; "
+                 "mu: the pair's friction, felt with tangential history at impact angles > 0; '--': no clean "
+                 "rebound)")
     return lines
+
+
+def _binds(c) -> str:
+    """What sets a contact's recommended step: ``stability`` or the metric, with its impact angle."""
+    what = {"stability": "stability", "restitution": "e"}.get(c.binding_metric, c.binding_metric)
+    return what if c.binding_metric == "stability" else f"{what} {c.binding_angle_deg:g} deg"
 
 
 def _liggghts_table(r: ScriptCheck) -> list:
