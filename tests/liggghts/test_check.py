@@ -166,8 +166,10 @@ def test_twenty_classes_every_contact_and_scaled_steps_match_recommend():
     for k in (3, 150, 229):
         c = r.contacts[k]
         pair = _pair_of(r, c)
-        direct = recommend([pair], velocity=r.velocity_range_m_s, speeds=3, phases=8, rules_table=False)
+        direct = recommend([pair], velocity=r.velocity_range_m_s, speeds=3, phases=8, rules_table=False,
+                           impact_angle=(0.0, 80.0))
         assert c.recommended_dt_s == pytest.approx(direct.dt_s, rel=1e-9)
+        assert c.stability_limit_s == pytest.approx(direct.stability_limit_s, rel=1e-9)
     assert r.recommended_dt_s == pytest.approx(min(c.recommended_dt_s for c in r.contacts), rel=1e-9)
     smallest = min(range(20), key=lambda k: r.particle_classes[k].radius)
     b = r.contacts[r.binding_contact_index]
@@ -180,10 +182,11 @@ def _pair_of(r, c):
     a = r.particle_classes[c.class_a]
     m = Material(a.density, 5e7, 0.3, c.restitution)
     if c.class_b is None:
-        return Pair.sphere_wall(m, a.radius, Material(1.0, 5e7, 0.3, c.restitution), restitution=c.restitution)
+        return Pair.sphere_wall(m, a.radius, Material(1.0, 5e7, 0.3, c.restitution), restitution=c.restitution,
+                                friction=c.friction)
     b = r.particle_classes[c.class_b]
     return Pair.spheres(m, a.radius, Material(b.density, 5e7, 0.3, c.restitution), b.radius,
-                        restitution=c.restitution)
+                        restitution=c.restitution, friction=c.friction)
 
 
 # ---------------------------------------------------------------------------------------

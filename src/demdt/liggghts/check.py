@@ -362,7 +362,8 @@ def _evaluate(contacts: tuple, labels, walls, grid) -> tuple[list, list]:
     """ContactCheck per contact (in order), and what could not be evaluated (for ``incomplete``).
 
     Each contact is evaluated as the script runs it: the impact speeds x angles x phases of ``grid``
-    with its pair's friction when it runs ``tangential history`` (the spring demdt's kernel has),
+    with its pair's friction when it runs ``tangential history`` (the spring demdt's kernel has) and
+    an angle is > 0,
     with mu = 0 when it runs ``tangential off`` (no tangential force) or ``no_history`` (a capped
     dashpot demdt has no model of: its normal motion is the same with mu = 0, its tangential
     metrics are not evaluated). :func:`demdt.recommend` runs once per similarity group
@@ -379,7 +380,7 @@ def _evaluate(contacts: tuple, labels, walls, grid) -> tuple[list, list]:
     for i, c in enumerate(contacts):
         law, p = c.law, c.pair
         lawobj = get_law(law.law)
-        spring = law.has_tangential_spring and p.friction > 0.0
+        spring = law.has_tangential_spring and p.friction > 0.0 and bool(np.any(angle_values > 0.0))
         if spring and law.stiffness is not None:   # hooke/stiffness: k_t, gamma_t are its kt, gammat (not read)
             missing.setdefault("hooke/stiffness", []).append(i)
             spring = False
