@@ -19,6 +19,7 @@ from .kernels.state import (NINIT, NOUT_FLOAT, NOUT_INT, OUT_CONTACT_STEPS, OUT_
                             OUT_PEAK_TANGENTIAL_FORCE, OUT_RESTITUTION, OUT_STATUS, OUT_STEPS, OUT_T_END, UA, UB, VA,
                             VB, WA, WB, lane_inputs)
 from .laws import get_law, hertz, tangential
+from .metrics import signed_restitution_error
 from .oblique_reference import GEOMETRIES
 from .model.materials import PAPER_STEEL, Material
 from .model.pair import Pair
@@ -412,7 +413,7 @@ def collide(material: Material | None = None, radius=0.03, *, material_b: Materi
     e_sim, steps, csteps, t_end, max_ov, peak, peak_t, status, end = out
     ok = status == 0
     with np.errstate(invalid="ignore"):
-        signed = 100.0 * (e_sim - e_target) / e_target
+        signed = signed_restitution_error(e_sim, e_target)     # the restitution metric's (demdt.metrics)
         duration = t_end - gaps / v
 
     def sh(a):

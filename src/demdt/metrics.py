@@ -56,8 +56,8 @@ import numpy as np
 from .errors import DemdtInputError
 
 __all__ = ["Metric", "MetricError", "Outcome", "METRICS", "get_metric", "outcome_of_results", "outcome_of_reference",
-           "outcome_of_continuous", "error", "worst", "tangential_restitution", "rebound_angle_deg", "kernel_reference",
-           "ode_reference", "stack", "take_cases", "TANGENTIAL_KIND", "NORMAL_KIND", "SPIN_NEGLIGIBLE"]
+           "outcome_of_continuous", "error", "worst", "signed_restitution_error", "tangential_restitution",
+           "rebound_angle_deg", "kernel_reference", "ode_reference", "stack", "take_cases", "TANGENTIAL_KIND", "NORMAL_KIND", "SPIN_NEGLIGIBLE"]
 
 NORMAL_KIND, TANGENTIAL_KIND = "normal", "tangential"
 SPIN_NEGLIGIBLE = 1e-9
@@ -180,9 +180,16 @@ def _relative(sim, ref):
         return 100.0 * np.abs(np.asarray(sim, dtype=float) / ref - 1.0)
 
 
+def signed_restitution_error(restitution, target_restitution):
+    """100 (e_sim - e) / e (%): the signed restitution error, whose magnitude is the paper's alpha
+    (eq 20) and the ``restitution`` metric (:func:`demdt.collide`'s ``signed_error_percent``)."""
+    e0 = np.asarray(target_restitution, dtype=float)
+    return 100.0 * (np.asarray(restitution, dtype=float) - e0) / e0
+
+
 def _restitution(sim: Outcome, ref: Outcome):
     e0 = np.asarray(sim.target_restitution, dtype=float)
-    return 100.0 * np.abs(np.asarray(sim.restitution) - e0) / e0, np.ones(np.shape(e0), bool)
+    return np.abs(signed_restitution_error(sim.restitution, e0)), np.ones(np.shape(e0), bool)
 
 
 def _normal(attr):
