@@ -79,10 +79,11 @@ def recommend(pairs: ContactSet | list[Pair] | Pair | None = None, *, material: 
               wall: bool = False, wall_material: Material | None = None, velocity=DEFAULT_SPEED_RANGE,
               law: str = "hertz-mindlin", stiffness=None, stiffness_rule: str = "liggghts",
               characteristic_velocity=None, integrator: str = "velocity-verlet", no_tension: bool = False,
+              tangential_damping: bool = True, tangential_stiffness_ratio=None,
               damping: str = "formula", target_error: float = DEFAULT_TARGET_ERROR, phase="worst",
               metric: str | list = DEFAULT_METRICS, speeds: int = 5, phases: int = 24,
               impact_angle=0.0, angles: int = DEFAULT_ANGLES, spin_a: float = 0.0, spin_b: float = 0.0,
-              tangential_damping: bool = True, tangential_stiffness_ratio=None, rules_table: bool = True, packing_depth=None, static_overlap=None,
+              rules_table: bool = True, packing_depth=None, static_overlap=None,
               coordination=None) -> Recommendation:
     """The largest safe DEM time step (s) for a set of pairs, a speed range and an error target.
 

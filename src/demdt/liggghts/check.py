@@ -9,8 +9,11 @@ wall, each contact with its own law options), merges identical ones and takes fo
 largest step of the runs in which it is active. Then per unique contact:
 
 * the error (%) of the script's step: simulated with :func:`demdt.collide` (LIGGGHTS' law,
-  ``limitForce``, ``nve/sphere`` = velocity Verlet), worst over the contact phase, at each speed;
-* the step demdt recommends (:func:`demdt.recommend`, called once per group of law options);
+  ``limitForce``, its tangential model, ``nve/sphere`` = velocity Verlet), worst over the contact
+  phase, the impact angles and the metrics asked for, at each impact speed;
+* the step demdt recommends (:func:`demdt.recommend` on the same question: the impact-angle axis and
+  metrics of :class:`~demdt.model.options.RunOptions`, ``demdt recommend``'s defaults), called once
+  per similarity group, with what binds it (a metric or the stability limit) and where;
 * the maximum overlap / smaller radius at the top speed (the validity envelope);
 * the step as a fraction of the Rayleigh and Hertz times of that contact;
 
@@ -18,13 +21,17 @@ and per particle class LIGGGHTS' own ``fix check/timestep/gran`` Hertz figure ne
 correct one (LIGGGHTS uses the full particle mass where m* = m/2 belongs: its Hertz time is
 2^0.4 = 1.32 x too long, see :func:`demdt.engines.liggghts.check_timestep_hertz_time`).
 
-Similarity: for one law, integrator, limitForce and restitution, the dimensionless collision
-(overlap in units of the elastic scale, time in units of the contact time) is the same for
-every pair, so the error is a function of dt / t_c(v) alone and the safe step of a pair is
-t_c(v_max) times a constant of the group. :func:`demdt.recommend` is therefore called on the
-contact of shortest t_c(v_max) of each restitution of each group, and the safe step of every
-other contact of that restitution is scaled from it (tests check the scaling against direct
-calls). That is what makes 20 size classes (230 contacts) answer in a few seconds.
+Tangential models (docs/check.md, "Impact angles and friction"): ``tangential history`` with mu > 0
+runs demdt's tangential law with LIGGGHTS' rules and the script's mu; no tangential model (LIGGGHTS
+3.8's default: no tangential force), ``no_history`` (a capped dashpot demdt does not model; the
+normal motion does not feel it) and mu = 0 are evaluated with mu = 0, head-on equivalent.
+
+Similarity: contacts whose collision is the same in dimensionless form (overlap in units of the
+elastic scale, time in units of the contact time) have safe steps proportional to t_c(v_max)
+(:func:`_similarity_key` says what that form depends on). :func:`demdt.recommend` is therefore
+called on the contact of shortest t_c(v_max) of each group, and the safe step of every other
+contact of the group is scaled from it (tests check the scaling against direct calls). That is
+what makes 20 size classes (230 contacts) answer in under a second.
 
 Default speed range 0.5..10 m/s: the paper's range (Ghasemi, Mousavi & Banisi), from gentle
 flow in chutes and hoppers (~0.5-2 m/s) up to the impacts in tumbling mills and free falls of a
@@ -223,7 +230,7 @@ def check_script(path, velocities=None, target_error: float = DEFAULT_TARGET_ERR
     """Check the time step of the LIGGGHTS input script at ``path``.
 
     velocities : None (default range, see the module doc), one speed, or (v_min, v_max) in m/s
-        -- relative approach speeds of the colliding bodies.
+        -- relative impact speeds |V| of the colliding bodies (V_n = |V| cos theta at angle theta).
     target_error : admissible error as a fraction (0.05 = 5 %, the paper's alpha, eq 20).
     variables : index variables predefined as with LIGGGHTS' ``-var name value``.
     phase : ``worst`` (default), ``mean`` or a fixed contact phase in [0, 1).
