@@ -119,6 +119,8 @@ def test_oblique_similarity_groups_give_the_steps_of_direct_calls(tmp_path):
     r = check_script(write(tmp_path, TWO_SIZES), **question)
     assert len(r.contacts) == 5 and r.status == "too-large"
     assert any(c.binding_metric == "spin" for c in r.contacts)
+    bad = max(r.contacts, key=lambda c: c.script_worst_error_percent)
+    assert f"% {bad.script_worst_metric} error for {bad.label} at " in r.message
     for c in r.contacts:
         direct = recommend([_pair(r, c)], velocity=(0.5, 2.0), speeds=2, phases=6, impact_angle=DEFAULT_ANGLE_RANGE,
                            angles=3, metric="restitution,spin", rules_table=False)

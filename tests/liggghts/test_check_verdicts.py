@@ -166,7 +166,8 @@ def test_a_speed_independent_error_names_no_worst_speed(pair_only, hooke_wall):
         assert " m/s (target" not in r.message
     hertz = check_script(CASES / "uniform_dt50.in", **GRID)   # Hertz: the error depends on speed
     bad = max(hertz.contacts, key=lambda c: c.script_worst_error_percent)
-    assert f"at {bad.script_worst_speed_m_s:.3g} m/s (target 5 %)" in hertz.message
+    angle = f", {bad.script_worst_angle_deg:g} deg" if bad.script_worst_angle_deg else ""   # where it peaks
+    assert f"at {bad.script_worst_speed_m_s:.3g} m/s{angle} (target 5 %)" in hertz.message
 
 
 # ---------------------------------------------------------------------------------------

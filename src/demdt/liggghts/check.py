@@ -620,12 +620,14 @@ def _envelope_warning(validity: Validity, status: str, rows, binding, v_lo: floa
 
 
 def _speed_text(r) -> str:
-    """Where the error of the script's step peaks: "at V m/s", or "at every speed" when it is flat
-    (a linear law's error does not depend on speed: within 1e-6 relative over the speeds checked)."""
+    """Where the error of the script's step peaks: "at V m/s" (and the impact angle when it is not
+    head-on), or "at every speed" when it is flat (a linear law's error does not depend on speed:
+    within 1e-6 relative over the speeds checked)."""
     e = np.array(r.script_error_percent)
     if len(e) > 1 and np.all(np.isfinite(e)) and np.ptp(e) <= 1e-6 * np.max(np.abs(e)):
         return "at every speed checked"
-    return f"at {r.script_worst_speed_m_s:.3g} m/s"
+    return f"at {r.script_worst_speed_m_s:.3g} m/s" + (f", {r.script_worst_angle_deg:g} deg"
+                                                       if r.script_worst_angle_deg else "")
 
 
 def _unreachable_text(rows) -> str:
@@ -643,7 +645,8 @@ def _message(status, rows, rec_dt, reach_dt, grid, incomplete, validity) -> str:
         return "no reliable verdict: " + "; ".join(incomplete)
     if status == "too-large":
         bad = max((r for r in rows if r.status == "too-large"), key=lambda r: r.script_worst_error_percent)
-        text = (f"timestep {_fmt(bad.timestep_s)} gives {_pct(bad.script_worst_error_percent, tgt)} error for "
+        what = "" if grid["metrics"] == ("restitution",) else f"{bad.script_worst_metric} "
+        text = (f"timestep {_fmt(bad.timestep_s)} gives {_pct(bad.script_worst_error_percent, tgt)} {what}error for "
                 f"{bad.label} {_speed_text(bad)} (target {tgt:g} %); ")
         if math.isfinite(rec_dt):
             return text + f"use at most {_fmt(rec_dt)}"
