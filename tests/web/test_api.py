@@ -209,7 +209,7 @@ BAD = [
     ("check", {"script": BASE, "radius": "2mm"}, "radius"),
     ("check", {"script": BASE, "velocity": "x"}, "velocity"),
     ("check", {"script": BASE, "var": "x"}, "var"),
-    ("check", {"script": BASE, "metric": "peak-force"}, "metric"),
+    ("check", {"script": BASE, "metric": "speed"}, "metric"),   # check takes --metric, a bad name is refused
     ("check", {"script": BASE, "target_error": "5"}, "target_error"),
 ]
 
