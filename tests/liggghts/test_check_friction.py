@@ -3,7 +3,8 @@
 The reader takes mu per type pair like coefficientRestitution; each contact's pair carries it (the
 JSON and the report show it); identical contacts with different mu stay apart. A head-on
 collision does not feel mu, so the verdict does not depend on it. Where these tests claim what
-LIGGGHTS accepts or refuses, test_friction_as_liggghts_runs_it runs LIGGGHTS.
+LIGGGHTS accepts or refuses, test_friction_as_liggghts_runs_it runs LIGGGHTS. (With a tangential
+metric mu matters: tests/liggghts/test_check_oblique.py.)
 """
 
 from __future__ import annotations
@@ -126,12 +127,15 @@ def test_friction_redefined_between_runs_counts_in_each_run(tmp_path):
 # ---------------------------------------------------------------------------------------
 # check: mu is shown, and a head-on verdict does not depend on it
 
-def test_head_on_verdict_does_not_depend_on_friction_and_each_contact_shows_its_mu(tmp_path):
+@pytest.mark.parametrize("angle", [0.0, None])
+def test_normal_verdict_does_not_depend_on_friction_and_each_contact_shows_its_mu(tmp_path, angle):
+    # head-on (angle 0) a collision does not feel mu; over the default angles the normal metric does
+    # not either (fixed normal) and the tangential mode's stability limit depends on mu > 0 only
     results = []
     for mu in ("0.05", "0.9"):
         path = tmp_path / f"in.mu{mu}"
         path.write_text(script(FRICTION_LINE.replace("0.5", mu)))
-        r = check_script(path, **QUICK)
+        r = check_script(path, impact_angle=angle, **QUICK)
         results.append(r)
         assert [c.friction for c in r.contacts] == [float(mu)] * 2
         assert [c["friction"] for c in json.loads(json.dumps(r.to_dict()))["contacts"]] == [float(mu)] * 2
@@ -194,6 +198,10 @@ def test_friction_as_liggghts_runs_it():
     rc, out = _liggghts(script(None).replace("tangential history", "tangential no_history"))
     assert "Could not locate a fix/property storing value(s) for coefficientFriction" in out, out[-2000:]
     rc, out = _liggghts(script(None).replace(" tangential history", ""))
+    assert "ERROR" not in out and "Loop time" in out, out[-2000:]
+    # none named runs as 'tangential off' does (no tangential force, no friction needed): check reads
+    # a script without a tangential model as off (test_check_oblique.py)
+    rc, out = _liggghts(script(None).replace("tangential history", "tangential off"))
     assert "ERROR" not in out and "Loop time" in out, out[-2000:]
     rc, out = _liggghts(script("fix m4 all property/global coefficientFriction peratomtypepair 2 0.5 0.5 0.5 0.5"))
     assert "Length not correct for variable coefficientFriction" in out, out[-2000:]
