@@ -9,7 +9,7 @@ similarity groups give the steps of direct :func:`demdt.recommend` calls, obliqu
 from __future__ import annotations
 
 import json
-import math
+import shutil
 
 import numpy as np
 import pytest
@@ -171,3 +171,23 @@ def _pair(r, c):
     b = r.particle_classes[c.class_b]
     return Pair.spheres(m, a.radius, Material(b.density, 5e7, 0.3, c.restitution), b.radius,
                         restitution=c.restitution, friction=c.friction)
+
+
+@pytest.mark.engine
+@pytest.mark.skipif(shutil.which("liggghts") is None, reason="liggghts is not on PATH")
+def test_liggghts_without_a_tangential_model_has_no_tangential_force():
+    # what check reads a script naming no tangential model as: LIGGGHTS 3.8 then exerts no tangential
+    # force (u' = u up to the turning normal's ~0.4 % in the lab frame), while tangential history with
+    # mu = 0.3 takes a quarter of u away (the engine adapter's own script, with and without the model)
+    from demdt.engines.liggghts import LiggghtsEngine
+
+    pair = Pair.spheres(Material(7800.0, 2.1e11, 0.3, 0.75, friction=0.3), 0.03)
+    engine = LiggghtsEngine()
+    script = engine.script
+    after = {}
+    for name, edit in (("history", lambda t: t), ("none", lambda t: t.replace(" tangential history", ""))):
+        engine.script = lambda s, dump_file="final.dump", edit=edit: edit(script(s, dump_file))
+        r = engine.run_collision(pair, "hertz-mindlin", 2.0, 1e-6, friction=0.3, tangential_velocity=1.0)
+        assert r.status == "ok"
+        after[name] = r.tangential_velocity_after
+    assert after["none"] == pytest.approx(1.0, abs=1e-2) and after["history"] < 0.8
