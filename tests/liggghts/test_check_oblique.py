@@ -191,3 +191,19 @@ def test_liggghts_without_a_tangential_model_has_no_tangential_force():
         assert r.status == "ok"
         after[name] = r.tangential_velocity_after
     assert after["none"] == pytest.approx(1.0, abs=1e-2) and after["history"] < 0.8
+
+
+def test_check_and_recommend_on_the_command_line_agree_on_the_same_contacts(tmp_path, capsys):
+    # the same two contacts (2 mm spheres, E 5e7 Pa, nu 0.3, e 0.5, mu 0.5, and a wall of the same
+    # material) asked the same question with each command's defaults: the same step
+    from demdt.cli import main
+
+    question = ["--velocity", "0.5..2", "--speeds", "3", "--phases", "8"]
+    assert main(["check", str(write(tmp_path, BASE)), *question, "--json"]) in (0, 1)
+    check = json.loads(capsys.readouterr().out)
+    assert main(["recommend", "--density", "2500", "--youngs-modulus", "5e7", "--poisson-ratio", "0.3",
+                 "--restitution", "0.5", "--friction", "0.5", "--radius", "2mm", "--wall", *question, "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert check["impact_angles_deg"] == rec["impact_angles_deg"] and check["metric"] == rec["metric"]
+    assert check["recommended_dt_s"] == pytest.approx(rec["dt_s"], rel=1e-12)
+    assert check["binding_angle_deg"] == rec["binding"]["impact_angle_deg"]
