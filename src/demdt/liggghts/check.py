@@ -368,12 +368,12 @@ def _user_classes(unknown, radius, density, setup, runs) -> tuple:
 def _evaluate(contacts: tuple, labels, walls, grid) -> tuple[list, list]:
     """ContactCheck per contact (in order), and what could not be evaluated (for ``incomplete``).
 
-    Each contact is evaluated as the script runs it: the impact speeds x angles x phases of ``grid``
-    with its pair's friction when it runs ``tangential history`` (the spring demdt's kernel has) and
-    an angle is > 0,
-    with mu = 0 when it runs ``tangential off`` (no tangential force) or ``no_history`` (a capped
-    dashpot demdt has no model of: its normal motion is the same with mu = 0, its tangential
-    metrics are not evaluated). :func:`demdt.recommend` runs once per similarity group
+    Each contact is evaluated as the script runs it over the impact speeds x angles x phases of
+    ``grid``: with its pair's friction when it runs ``tangential history`` (the spring demdt's kernel
+    has) and an angle is > 0; with mu = 0 when it runs ``tangential off`` (no tangential force) or
+    ``no_history`` (a capped dashpot demdt has no model of: its normal motion is the same with
+    mu = 0, its tangential metrics are not evaluated), and for ``hooke/stiffness`` (its kt, gammat
+    are not read). :func:`demdt.recommend` runs once per similarity group
     (:func:`_similarity_key`) on its contact of shortest contact time; the others scale with t_c.
     """
     from ..advisor import recommend
