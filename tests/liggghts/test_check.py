@@ -166,8 +166,10 @@ def test_twenty_classes_every_contact_and_scaled_steps_match_recommend():
     for k in (3, 150, 229):
         c = r.contacts[k]
         pair = _pair_of(r, c)
-        direct = recommend([pair], velocity=r.velocity_range_m_s, speeds=3, phases=8, rules_table=False)
+        direct = recommend([pair], velocity=r.velocity_range_m_s, speeds=3, phases=8, rules_table=False,
+                           impact_angle=(0.0, 80.0))
         assert c.recommended_dt_s == pytest.approx(direct.dt_s, rel=1e-9)
+        assert c.stability_limit_s == pytest.approx(direct.stability_limit_s, rel=1e-9)
     assert r.recommended_dt_s == pytest.approx(min(c.recommended_dt_s for c in r.contacts), rel=1e-9)
     smallest = min(range(20), key=lambda k: r.particle_classes[k].radius)
     b = r.contacts[r.binding_contact_index]
@@ -180,10 +182,11 @@ def _pair_of(r, c):
     a = r.particle_classes[c.class_a]
     m = Material(a.density, 5e7, 0.3, c.restitution)
     if c.class_b is None:
-        return Pair.sphere_wall(m, a.radius, Material(1.0, 5e7, 0.3, c.restitution), restitution=c.restitution)
+        return Pair.sphere_wall(m, a.radius, Material(1.0, 5e7, 0.3, c.restitution), restitution=c.restitution,
+                                friction=c.friction)
     b = r.particle_classes[c.class_b]
     return Pair.spheres(m, a.radius, Material(b.density, 5e7, 0.3, c.restitution), b.radius,
-                        restitution=c.restitution)
+                        restitution=c.restitution, friction=c.friction)
 
 
 # ---------------------------------------------------------------------------------------
@@ -297,12 +300,12 @@ def test_cli_exit_codes_and_flags(capsys):
 # errors next to the target: never printed as the target when they differ from it
 
 def test_headline_error_is_never_rounded_onto_the_target():
-    # at 0.5-1 m/s the worst error is 10.433 %: with a 10.4 % target, 3 digits printed it as the target
-    first = check("uniform_1e-5.in", velocities=(0.5, 1.0))
+    # head-on at 0.5-1 m/s the worst error is 10.433 %: with a 10.4 % target, 3 digits printed it as the target
+    first = check("uniform_1e-5.in", velocities=(0.5, 1.0), impact_angle=0)
     worst = max(c.script_worst_error_percent for c in first.contacts)
     target = float(f"{worst:.3g}")
     assert worst > target
-    r = check("uniform_1e-5.in", velocities=(0.5, 1.0), target_error=target / 100)
+    r = check("uniform_1e-5.in", velocities=(0.5, 1.0), target_error=target / 100, impact_angle=0)
     assert r.status == "too-large"
     assert f"gives {worst:.4g} % error" in r.message and f"(target {target:g} %)" in r.message
     assert f"gives {target:g} % error" not in r.message
