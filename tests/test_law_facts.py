@@ -14,7 +14,7 @@ import pytest
 
 from demdt import Material, Pair
 from demdt.errors import DemdtInputError
-from demdt.laws import ALIASES, LAWS, get_law
+from demdt.laws import ALIASES, LAWS, get_law, law_takes_stiffness
 from demdt.laws.tangential import tangential_constants
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "demdt"
@@ -36,8 +36,8 @@ LINEAR, HERTZ = get_law("linear"), get_law("hertz-mindlin")
 
 # -- the scan --------------------------------------------------------------------------------------
 def law_name_comparisons(source: str) -> list[int]:
-    """Lines of ``source`` that compare an expression naming a law (its text contains ``law``) with a
-    law name or alias (``==``, ``!=``, ``in``, ``not in``; a name inside a tuple, list or set counts)."""
+    """Lines of ``source`` that compare an expression naming a law (its text contains ``law``, or
+    ``model``: a LIGGGHTS script's model field holds demdt's law name) with a law name or alias (``==``, ``!=``, ``in``, ``not in``; a name inside a tuple, list or set counts)."""
     def names(node):
         if isinstance(node, ast.Constant):
             return {node.value} if isinstance(node.value, str) else set()
@@ -54,7 +54,8 @@ def law_name_comparisons(source: str) -> list[int]:
             if not isinstance(op, (ast.Eq, ast.NotEq, ast.In, ast.NotIn)):
                 continue
             for const, other in ((left, right), (right, left)):
-                if names(const) & LAW_NAMES and "law" in ast.unparse(other).lower():
+                text = ast.unparse(other).lower()
+                if names(const) & LAW_NAMES and ("law" in text or "model" in text):
                     lines.append(node.lineno)
     return sorted(set(lines))
 
@@ -64,7 +65,8 @@ def test_the_scan_finds_law_name_comparisons_and_only_those():
     assert law_name_comparisons('x = 1\ny = s.law != "hertz-mindlin"\n') == [2]
     assert law_name_comparisons('z = get_law(n).name in ("hooke", "x")\n') == [1]
     assert law_name_comparisons('ok = "hertz" == lawname\n') == [1]
-    assert law_name_comparisons('a = model == "linear"\nb = law == "rayleigh"\nc = law.takes_stiffness\n') == []
+    assert law_name_comparisons('a = run.model == "linear"\n') == [1]
+    assert law_name_comparisons('a = kind == "linear"\nb = law == "rayleigh"\nc = law.takes_stiffness\n') == []
 
 
 def test_no_law_name_comparison_outside_laws_and_study():
@@ -201,3 +203,10 @@ def test_setups_write_what_the_law_takes():
     assert "pair_style gran model hooke/stiffness " in lig.script(given)
     assert lmp.model_args(given).startswith(f"hooke {3.5e6!r} {REST!r} ")
     assert lmp.model_args(hz).startswith(f"hertz/material {2.0 * PAIR.effective_youngs_modulus!r} {REST!r} 0.0 ")
+
+
+def test_law_takes_stiffness_by_name_is_false_for_what_is_not_a_law():
+    assert law_takes_stiffness("linear") and law_takes_stiffness("hooke")
+    assert not law_takes_stiffness("hertz-mindlin") and not law_takes_stiffness("hertz")
+    for not_a_law in ("hertz/stiffness", None, "", 3):
+        assert not law_takes_stiffness(not_a_law)

@@ -339,6 +339,14 @@ def get_law(name: str) -> _Law:
     return LAWS[key]
 
 
+def law_takes_stiffness(name) -> bool:
+    """Whether ``name`` is a registered law that takes a stiffness (an explicit K, a stiffness rule or a
+    characteristic velocity: :attr:`_Law.takes_stiffness`); False for a name that is not a law (a
+    script's model demdt does not reproduce, or none)."""
+    key = ALIASES.get(name, name) if isinstance(name, str) else None
+    return key in LAWS and LAWS[key].takes_stiffness
+
+
 def _linear_dimensionless(z: float, no_tension: bool):
     """Linear y'' = -y - 2 zeta y', y(0)=0, y'(0)=1 in closed form: (e, tau, y_max, f_max, y_end).
 
@@ -380,5 +388,5 @@ def _linear_dimensionless(z: float, no_tension: bool):
     return e, tau, y_max, f_max, y_end
 
 
-__all__ = ["ContactConstants", "ContinuousCollision", "DAMPING_RULES", "LAWS", "get_law",
+__all__ = ["ContactConstants", "ContinuousCollision", "DAMPING_RULES", "LAWS", "get_law", "law_takes_stiffness",
            "damping_ratio_from_restitution", "hertz", "linear"]

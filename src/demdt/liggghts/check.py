@@ -54,7 +54,7 @@ from .. import exitcodes
 from .. import metrics as M
 from ..errors import DemdtInputError, check_real
 from ..jsonout import json_safe
-from ..laws import get_law
+from ..laws import get_law, law_takes_stiffness
 from ..model.options import DEFAULT_SPEED_RANGE, DEFAULT_TARGET_ERROR, RunOptions
 from ..model.validity import (LISTED_CONTACTS, OVERLAP_UNRELIABLE_RATIO, Validity, contact_validity, envelope_speed,
                               overlap_ratio, with_envelope_speed)
@@ -330,7 +330,7 @@ def check_script(path, velocities=None, target_error: float = DEFAULT_TARGET_ERR
         target_error_percent=100.0 * target,
         velocity_range_m_s=(v_lo, v_hi), velocity_note=v_note, model=setup.model, integrator=setup.integrator,
         no_tension=setup.limit_force,
-        characteristic_velocity_m_s=setup.characteristic_velocity if setup.model == "linear" else None,
+        characteristic_velocity_m_s=setup.characteristic_velocity if law_takes_stiffness(setup.model) else None,
         laws=_laws(rows),
         phase=str(phase), runs=tuple(RunSummary(str(r.location), r.context, r.timestep_s, r.integrated) for r in runs),
         particle_classes=classes, walls=walls, contacts=tuple(rows), liggghts_hertz=tuple(lig),
@@ -724,7 +724,7 @@ def _velocity_range(velocities, setup, runs, findings) -> tuple[float, float, st
     for f in findings:
         if f.kind == "speed" and f.value_m_s is not None and not (tc is not None and f.location == tc.source_line):
             stated.setdefault(f.value_m_s, f"{f.message} ({f.location})")
-    linear = [r for r in runs if r.model == "linear" or any(w.model == "linear" for w in r.walls)]
+    linear = [r for r in runs if law_takes_stiffness(r.model) or any(law_takes_stiffness(w.model) for w in r.walls)]
     for cv in (r.characteristic_velocity for r in linear if r.characteristic_velocity):
         stated.setdefault(cv, f"characteristicVelocity {cv:g} m/s")
     if velocities is not None:

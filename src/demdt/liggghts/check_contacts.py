@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from ..laws import LAWS
+from ..laws import LAWS, get_law, law_takes_stiffness
 from ..model.contactset import ContactSet, ParticleClass, Wall
 from ..model.pair import Pair
 
@@ -142,10 +142,10 @@ def script_contacts(runs, classes_of=None, problems: list | None = None) -> tupl
         if not run.materials or not run_classes:    # materials the reader could not give: a finding of its own
             continue
         pair_law = ContactLaw(run.model, bool(run.limit_force), run.characteristic_velocity
-                              if run.model == "linear" and run.stiffness is None else None,
+                              if law_takes_stiffness(run.model) and run.stiffness is None else None,
                               **_tangential(run.model, run.tangential))
         wall_laws = [ContactLaw(w.model, bool(w.limit_force), run.characteristic_velocity
-                                if w.model == "linear" and w.stiffness is None else None,
+                                if law_takes_stiffness(w.model) and w.stiffness is None else None,
                                 **_tangential(w.model, w.tangential)) for w in run.walls]
         for c in run_contact_set(run, run_classes).contacts:
             ci = run_classes[c.class_a]
@@ -182,7 +182,7 @@ def _tangential(model: str, tangential) -> dict:
     and its :class:`~demdt.liggghts.model.Tangential`: hooke's k_t = k_n, or 2/7 k_n with
     ``ktToKnUser on`` (LIGGGHTS src/normal_model_hooke.h); Hertz takes Mindlin's from G* and R*."""
     ratio = None
-    if model == "linear":
+    if model in LAWS and get_law(model).tangential_stiffness_ratio is not None:   # a k_t = ratio k_n law
         ratio = LIGGGHTS_KT_TO_KN if tangential.kt_to_kn_user else 1.0
     return dict(tangential=tangential.model, tangential_damping=bool(tangential.damping),
                 tangential_stiffness_ratio=ratio)

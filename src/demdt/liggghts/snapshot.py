@@ -15,6 +15,7 @@ import math
 from dataclasses import replace
 
 from ..errors import DemdtInputError
+from ..laws import law_takes_stiffness
 from ..model.materials import DEFAULT_FRICTION, Material
 from .core import LIGGGHTS_DEFAULT_TIMESTEP, MAX_RUN_STATES
 from .model import GivenStiffness, Location, ParticleClass, RunState, ScriptSetup, Tangential, WallSpec
@@ -243,8 +244,8 @@ class Snapshots:
             if self.ntypes is not None and t > self.ntypes:
                 self.fail(l, f"atom type {t} exceeds the {self.ntypes} atom type(s) of create_box")
         need = ["youngsModulus", "poissonsRatio", "coefficientRestitution"]
-        hooke = pair.model == "linear" and pair.stiffness is None
-        if hooke or any(w.model == "linear" and w.stiffness is None for w in self.walls if w.model):
+        hooke = law_takes_stiffness(pair.model) and pair.stiffness is None
+        if hooke or any(law_takes_stiffness(w.model) and w.stiffness is None for w in self.walls if w.model):
             need.append("characteristicVelocity")
         given_only = pair.stiffness is not None and all(w.model is None or w.stiffness is not None for w in self.walls)
         if used and given_only and any(name not in props for name in need):
