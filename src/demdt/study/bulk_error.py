@@ -165,8 +165,10 @@ def packing_limit(case) -> float:
 
 
 def _rows(name, case, ladder, runs):
-    observed = compare(runs, ladder, tuple(case.observables), getattr(case, "startup_fraction",
-                                                                      DEFAULT_STARTUP_FRACTION))
+    ok = [r for r in runs.values() if r.ok]
+    # the observables every ok run has (a run cached before a case gained an observable lacks it)
+    names = tuple(n for n in case.observables if all(n in r.series or n in r.scalars for r in ok))
+    observed = compare(runs, ladder, names, getattr(case, "startup_fraction", DEFAULT_STARTUP_FRACTION))
     errors, t_stab = _metric_errors(case, ladder)
     t_pack = packing_limit(case)
     t_c = ladder.reference.time_step * 50.0
