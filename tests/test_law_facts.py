@@ -18,7 +18,7 @@ from demdt.laws import ALIASES, LAWS, get_law, law_takes_stiffness
 from demdt.laws.tangential import tangential_constants
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "demdt"
-ALLOWED = ("laws", "study")
+ALLOWED = ("laws",)
 """laws/ holds the facts; study/ selects the paper's two-law data by name (its DataFrame filters)."""
 LAW_NAMES = set(LAWS) | set(ALIASES)
 
@@ -69,7 +69,7 @@ def test_the_scan_finds_law_name_comparisons_and_only_those():
     assert law_name_comparisons('a = kind == "linear"\nb = law == "rayleigh"\nc = law.takes_stiffness\n') == []
 
 
-def test_no_law_name_comparison_outside_laws_and_study():
+def test_no_law_name_comparison_outside_laws():
     found = []
     for path in sorted(SRC.rglob("*.py")):
         rel = path.relative_to(SRC)

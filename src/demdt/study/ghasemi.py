@@ -59,6 +59,39 @@ PHASES = 24                 # contact phases for the worst case (recommend's def
 REPRODUCED_TOLERANCE = 0.10  # a claim is "reproduced" when within 10 % of the printed value
 LAWS = ("linear", "hertz-mindlin")
 BASES = ("paper", "contact")
+
+
+@dataclass(frozen=True)
+class PaperLaw:
+    """What the paper does with one of its two laws: ``equation`` its fitted dt(alpha) (eq 22 linear,
+    eq 23 Hertz), ``time`` what it normalises dt by (T_R, eq 12; dT of eq 17), ``title`` the figures'
+    name for it, ``paper_fit_text(sign, b, a, k, p)`` our fits inverted into dt(alpha) in the paper's
+    normalisation, written as its equation is, and ``formula_dt(material, radius, velocity, error %)``
+    that equation's dt (s, :mod:`demdt.advisor.rules`)."""
+
+    equation: str
+    time: str
+    title: str
+    paper_fit_text: object
+    formula_dt: object
+
+
+PAPER_LAWS = {
+    "linear": PaperLaw(
+        "eq 22", "T_R", "linear (T = T_R)",
+        lambda sign, b, a, k, p: (f"dt = pi R sqrt(rho/G) (alpha {sign} {abs(b):.4f}) / ((0.1631 nu + 0.8766) {a:.2f})",
+                                  f"dt = T_R (alpha / {k:.1f})^(1/{p:.4f})"),
+        lambda m, r, v, e: rules.paper_eq22_dt(m, r, e)),
+    "hertz-mindlin": PaperLaw(
+        "eq 23", "dT_eq17", "Hertz-Mindlin (T = dT eq 17)",
+        lambda sign, b, a, k, p: (f"dt = ((alpha {sign} {abs(b):.4f}) / {a / 2.9432:.3f}) (25 m^2 gamma / (64 V))^(1/5)",
+                                  f"dt = T_eq17 (alpha / {k:.1f})^(1/{p:.4f})"),
+        lambda m, r, v, e: rules.paper_eq23_dt(m, r, v, e)),
+}
+"""The paper's facts per law (its sections 2-3), keyed by demdt's law name (:data:`LAWS`)."""
+FIGURE_LAWS = {"fig5": "linear", "fig6": "hertz-mindlin"}
+"""The law of each of the paper's dt figures: fig 5 (dt for 5 % against the radius) is the linear law's,
+fig 6 (against radius and speed) the Hertz law's."""
 LINEAR_RULE = "rayleigh"
 
 # dense prefix check of recommend's answer (see dt_for_error)
@@ -145,9 +178,7 @@ def contact_time(pair: Pair, law: str, velocity: float, stiffness_rule: str = LI
 def paper_formula_dt(material: Material, radius: float, law: str, velocity: float,
                      error_percent: float = TARGET_PERCENT) -> float:
     """dt (s) of the paper's eq 22 (linear) or eq 23 (Hertz), via :mod:`demdt.advisor.rules`."""
-    if get_law(law).name == "linear":
-        return rules.paper_eq22_dt(material, radius, error_percent)
-    return rules.paper_eq23_dt(material, radius, velocity, error_percent)
+    return PAPER_LAWS[get_law(law).name].formula_dt(material, radius, velocity, error_percent)
 
 
 # ------------------------------------------------------------------------------ figs 3 and 4
@@ -231,12 +262,8 @@ def fit_curve(c, alpha, max_alpha: float = FIT_MAX_ALPHA) -> dict:
 def _dt_formula(law, basis, a, b, k, p):
     """Our fits inverted into dt(alpha), written as eqs 22 / 23 are."""
     sign = "+" if -b >= 0 else "-"
-    if basis == "paper" and law == "linear":
-        lin = f"dt = pi R sqrt(rho/G) (alpha {sign} {abs(b):.4f}) / ((0.1631 nu + 0.8766) {a:.2f})"
-        pw = f"dt = T_R (alpha / {k:.1f})^(1/{p:.4f})"
-    elif basis == "paper":
-        lin = f"dt = ((alpha {sign} {abs(b):.4f}) / {a / 2.9432:.3f}) (25 m^2 gamma / (64 V))^(1/5)"
-        pw = f"dt = T_eq17 (alpha / {k:.1f})^(1/{p:.4f})"
+    if basis == "paper":
+        lin, pw = PAPER_LAWS[law].paper_fit_text(sign, b, a, k, p)
     else:
         lin = f"dt = t_c (alpha {sign} {abs(b):.4f}) / {a:.2f}"
         pw = f"dt = t_c (alpha / {k:.1f})^(1/{p:.4f})"
@@ -407,8 +434,9 @@ def paper(quick: bool = False, material: Material = PAPER_STEEL) -> PaperStudy:
     radius_rows, speed_rows = [], []
     for law in LAWS:
         for sch in SCHEMES:
-            # the Rayleigh-rule linear dt does not depend on the speed (dt_vs_speed shows it): one speed
-            speeds = (BASE_SPEED,) if law == "linear" else cfg["radius_figure_speeds"]
+            # with the Rayleigh-rule K, a law that takes a stiffness (linear) has a safe step that does not
+            # depend on the speed (dt_vs_speed shows it): one speed
+            speeds = (BASE_SPEED,) if get_law(law).takes_stiffness else cfg["radius_figure_speeds"]
             for r in cfg["radii"]:
                 for v in speeds:
                     radius_rows.append(cache.get(material, r, law, sch, v))

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..laws import get_law
 from . import ghasemi as P
 
 US = 1e6
@@ -61,7 +62,7 @@ _RC = {"font.size": 10, "axes.grid": True, "grid.alpha": 0.3, "axes.grid.which":
 def _fig_alpha(plt, study, law, number):
     cur = study.curves[study.curves.law == law]
     fits = study.fits
-    is_lin = law == "linear"
+    is_lin = get_law(law).takes_stiffness    # the linear law: dt / T_R, and t_c = T_R under the Rayleigh rule
     fig, axes = plt.subplots(1, 2, figsize=(13, 5.6), sharey=True)
     titles = {"paper": "C = dt / T_R (eq 12, the paper's normalisation)" if is_lin else
               "C = dt / dT_eq17 (eq 17, the paper's normalisation)",
@@ -129,7 +130,7 @@ def _fig_residuals(plt, study):
         g = study.curves[(study.curves.law == law) & (study.curves.basis == "paper") &
                          (study.curves.integrator == "forward-euler") & (study.curves.phase == "0") &
                          (study.curves.stiffness_rule == P.LINEAR_RULE) & study.curves.in_fit_range].sort_values("C")
-        eq = "eq 22" if law == "linear" else "eq 23"
+        eq = P.PAPER_LAWS[law].equation
         for col, lab, st in (("fit_linear_percent", "our linear fit a C + b", dict(color="m", marker="o", ms=3.5)),
                              ("fit_power_percent", "our power fit k C^p", dict(color="C2", marker="^", ms=3.5)),
                              ("fit_paper_percent", f"paper's {eq} line", dict(color="k", marker="s", ms=3))):
@@ -141,7 +142,7 @@ def _fig_residuals(plt, study):
         ax.set_xscale("log")
         ax.set_xlabel("C = dt / T (paper's normalisation)  (-)")
         ax.set_ylabel("residual: simulated alpha - model  (% points)")
-        ax.set_title(f"{'linear (T = T_R)' if law == 'linear' else 'Hertz-Mindlin (T = dT eq 17)'}: forward Euler, "
+        ax.set_title(f"{P.PAPER_LAWS[law].title}: forward Euler, "
                      f"phase 0, alpha <= {P.FIT_MAX_ALPHA:g} %", fontsize=9.5)
         ax.legend()
     fig.suptitle("Fit residuals over the fitted range (the paper's lines are scored against our data)", fontsize=11)
@@ -170,7 +171,7 @@ def _shade_upscaled(ax):
 
 def _fig5(plt, study):
     d = study.dt_vs_radius
-    lin = d[(d.law == "linear") & (d.velocity_m_s == P.BASE_SPEED)]
+    lin = d[(d.law == P.FIGURE_LAWS["fig5"]) & (d.velocity_m_s == P.BASE_SPEED)]
     fig, ax = plt.subplots(figsize=(8, 5.6))
     _shade_upscaled(ax)
     g0 = lin[(lin.integrator == "forward-euler") & (lin.phase == "0")].sort_values("radius_m")
@@ -193,8 +194,8 @@ def _fig5(plt, study):
 
 def _fig6(plt, study):
     fig, axes = plt.subplots(1, 2, figsize=(13, 6.8))
-    dr = study.dt_vs_radius[study.dt_vs_radius.law == "hertz-mindlin"]
-    ds = study.dt_vs_speed[study.dt_vs_speed.law == "hertz-mindlin"]
+    dr = study.dt_vs_radius[study.dt_vs_radius.law == P.FIGURE_LAWS["fig6"]]
+    ds = study.dt_vs_speed[study.dt_vs_speed.law == P.FIGURE_LAWS["fig6"]]
     srcs = (("paper eq 23", None, dict(ls=":", lw=1.8, marker=None)),
             ("forward Euler, phase 0 (the paper)", PAPER_KEY, dict(ls="-", lw=1.8, marker="o", ms=3.5)),
             ("velocity Verlet, phase 0", ("velocity-verlet", "0"), dict(ls="--", lw=1.4, marker="s", ms=3)),
