@@ -11,6 +11,9 @@ at least ``min_blocks`` blocks (requiring every later level, not only the next, 
 of the next level from ending the search too early). If only the last level qualifies it is used and
 ``plateau`` is False: the window is too short for the correlation time and the error bar is a lower bound.
 A sample left over when the count is odd is dropped at that level (the earliest one).
+
+Events that are not a series (the impacts of a spectrum: :mod:`demdt.verify.impacts`) get their standard
+errors from a bootstrap over time blocks instead (:func:`block_bootstrap`).
 """
 
 from __future__ import annotations
@@ -113,3 +116,24 @@ def difference_in_sigma(a: BlockStats, b: BlockStats) -> float:
     """(a.mean - b.mean) / sqrt(a.stderr^2 + b.stderr^2): the difference in combined standard errors."""
     s = math.hypot(a.stderr, b.stderr)
     return (a.mean - b.mean) / s if s > 0 else (0.0 if a.mean == b.mean else math.copysign(math.inf, a.mean - b.mean))
+
+
+def block_bootstrap(blocks, statistic, *, resamples: int = 1000, seed: int = 0) -> np.ndarray:
+    """Standard errors of ``statistic`` by a bootstrap over time blocks (Kuensch, Ann. Stat. 17 (1989) 1217;
+    non-overlapping blocks, Carlstein 1986): ``blocks`` is a list of B blocks (each a time block's
+    data, e.g. an array of events); each of ``resamples`` replicates draws B blocks with replacement,
+    ``statistic(list of chosen blocks)`` -> array of values; the standard error of each value is the
+    replicates' standard deviation (ddof 1; NaN values of a replicate are left out). Blocks longer than
+    the data's correlation time make the replicates independent draws; shorter ones make the error a
+    lower bound. ``seed`` fixes the draws (``numpy.random.default_rng``)."""
+    b = list(blocks)
+    if len(b) < 2:
+        raise DemdtInputError("blocks", len(b), "expected at least 2 time blocks")
+    if isinstance(resamples, bool) or not isinstance(resamples, int) or resamples < 2:
+        raise DemdtInputError("resamples", resamples, "expected an integer >= 2")
+    rng = np.random.default_rng(seed)
+    reps = np.array([np.asarray(statistic([b[i] for i in rng.integers(0, len(b), len(b))]), dtype=float)
+                     for _ in range(resamples)])
+    with np.errstate(invalid="ignore"):
+        return np.array([np.std(col[np.isfinite(col)], ddof=1) if np.sum(np.isfinite(col)) > 1 else math.nan
+                         for col in np.atleast_2d(reps.T)])

@@ -1,0 +1,337 @@
+"""The impact-energy spectrum of a LIGGGHTS run, from its per-contact output (issue 10, the drum case).
+
+What is sampled. ``compute pair/gran/local`` and ``compute wall/gran/local`` with the keywords
+``pos vel id delta`` (:data:`LOCAL_KEYWORDS`), written by ``dump local`` every ``k`` steps during a window
+at the end of the run (:func:`compute_lines`, :func:`dump_lines`). What LIGGGHTS 3.8.0 writes (checked
+by running it, tests/verify/test_impacts_liggghts.py), 16 columns per contact:
+
+* ball–ball: x_i (3), x_j (3), v_i (3), v_j (3), id_i, id_j, a periodic flag, overlap delta (m);
+* ball–wall (mesh walls only): the contact point on the wall (3), x_i (3), the wall's velocity at the
+  contact point (3: a moving mesh's own velocity), v_i (3), the mesh's index, the triangle's id, id_i,
+  overlap delta (m).
+
+The sample interval tau_s is a simulated time, the same at every step of a ladder (rounded to a whole
+number of steps, at least one), shorter than the shortest contact: a collision lasts at least one
+interval, so none falls between two samples.
+
+What an impact is (:func:`find_impacts`). A ball–ball impact is a pair (id_i, id_j) in contact in a
+sample and not in the previous one. A ball–wall impact is a wall contact of a ball whose normal is more
+than :data:`WALL_SAME_CONTACT_DEGREES` from every normal of the ball's wall contacts in the previous
+sample and from the ball's other new wall contacts in the same sample: a ball rolling over the edge
+between two shell facets (7.5 degrees apart) keeps its contact, a ball hitting a lifter face while on the
+shell (90 degrees) makes a new one. Contacts present at the window's first sample began before it and
+are not counted.
+
+Its energy. At the first sample of a contact, the overlap delta and the normal approach rate w
+(ball–ball: (v_i - v_j) . n with n = (x_j - x_i)/|x_j - x_i|; ball–wall: (v_i - v_wall) . n with n from
+x_i to the contact point; positive while approaching) are known, but the contact began up to tau_s
+before and has already taken energy out of the normal motion. The onset speed v0 is found by running the
+contact back to delta = 0 (:func:`onset_speed`): the Hertz normal law with LIGGGHTS' damping
+(:mod:`demdt.laws.hertz`), m* delta'' = -k_H delta^(3/2) - c_H delta^(1/4) delta', has the universal
+solution delta = v0 T y(t/T), T = (m*/(k_H sqrt(v0)))^(2/5), with y the solution of
+y'' = -y^(3/2) - sqrt(5) zeta y^(1/4) y', y(0) = 0, y'(0) = 1 (zeta from e). The quantity
+r = |w| / (delta / L)^(5/4), L = (m*/k_H)^(2/5), equals |y'(s)| / y(s)^(5/4) at the dimensionless
+time s of the sample: it falls monotonically from infinity to 0 during compression and rises again during
+restitution, so the sign of w and r give s, and v0 = |w| / |y'(s)|. The impact energy is
+E = 1/2 m* v0^2 (ball–wall: m* = m of the ball, the wall's velocity subtracted).
+
+Bias. The inversion is exact for an isolated contact of the continuous law. Its errors: (i) the engine's
+own time integration (at dt = t_c/2.5, the largest step of demdt's ladder, it shifts a head-on estimate
+by a few per cent; the LIGGGHTS test states it); (ii) other forces between onset and sample (gravity,
+g tau_s ~ 1e-4 m/s; other contacts of a ball in a dense bed); (iii) a pair that separates and touches
+again within one interval is one impact; (iv) friction does not enter: the normal law does not depend on
+it. Without the inversion (1/2 m* w^2 of the first sample) the energy is 20 % low on average at
+tau_s = 0.4 t_c for e = 0.8 and as low as 0 for a sample near the largest compression; with the elastic
+energy added (1/2 m* w^2 + 2/5 k_H delta^(5/2)) still 11 % low (the dashpot's early work): hence the
+inversion.
+
+Statistics (:func:`spectrum_statistics`): the impact rate, the mean energy, the upper percentiles E90 and
+E99, and the fraction of impacts above a threshold, each with a standard error from a bootstrap over time
+blocks of the window (:func:`demdt.verify.stats.block_bootstrap`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from demdt.errors import DemdtInputError, check_real
+from demdt.laws._damping import damping_ratio_from_restitution
+from demdt.laws.hertz import SQRT5, hertz_coefficient
+from demdt.model.pair import Pair
+from demdt.verify.packing import LOCAL_KEYWORD_WIDTHS
+from demdt.verify.stats import block_bootstrap
+
+LOCAL_KEYWORDS = ("pos", "vel", "id", "delta")
+"""The keywords of the two local computes; columns in LIGGGHTS' order (:data:`LOCAL_KEYWORD_WIDTHS`)."""
+N_COLUMNS = sum(LOCAL_KEYWORD_WIDTHS[k] for k in LOCAL_KEYWORDS)
+_POS, _VEL, _ID, _DELTA = 0, 6, 12, 15
+PAIR_COMPUTE, WALL_COMPUTE = "imp", "imw"
+PAIR_DUMP, WALL_DUMP = "pairs.dump", "walls.dump"
+WALL_SAME_CONTACT_DEGREES = 30.0
+"""Two wall contacts of one ball whose normals are closer than this are the same contact (see the module doc)."""
+PERCENTILES = (90.0, 99.0)
+BLOCKS = 20
+"""Time blocks of the bootstrap."""
+RESAMPLES = 1000
+"""Bootstrap replicates."""
+
+
+# ----------------------------------------------------------------------------- the script's lines
+def compute_lines() -> list[str]:
+    """The two local computes (LIGGGHTS wants them before the first ``run``; they cost nothing until dumped)."""
+    kw = " ".join(LOCAL_KEYWORDS)
+    return [f"compute {PAIR_COMPUTE} all pair/gran/local {kw}", f"compute {WALL_COMPUTE} all wall/gran/local {kw}"]
+
+
+def dump_lines(every: int) -> list[str]:
+    """``dump local`` of both computes every ``every`` steps, into :data:`PAIR_DUMP` and :data:`WALL_DUMP`."""
+    out = []
+    for name, compute, file in (("impd_p", PAIR_COMPUTE, PAIR_DUMP), ("impd_w", WALL_COMPUTE, WALL_DUMP)):
+        cols = " ".join(f"c_{compute}[{k}]" for k in range(1, N_COLUMNS + 1))
+        out.append(f"dump {name} all local {int(every)} {file} {cols}")
+    return out
+
+
+# ----------------------------------------------------------------------------- reading
+def read_local_dump(text: str, source: str = "local dump") -> list[tuple[int, np.ndarray]]:
+    """Every snapshot of a ``dump local`` of :data:`N_COLUMNS` columns: [(timestep, rows (n, 16))], in order.
+    A snapshot cut short (the run stopped while writing) ends the list. Errors name ``source``."""
+    out = []
+    lines = text.splitlines()
+    k, n = 0, len(lines)
+    while k < n:
+        if lines[k] != "ITEM: TIMESTEP":
+            raise DemdtInputError(f"{source}: line {k + 1}", lines[k][:40], "expected ITEM: TIMESTEP")
+        try:
+            step, count = int(lines[k + 1]), int(lines[k + 3])
+            head = lines[k + 8]
+        except (IndexError, ValueError):
+            break
+        if not head.startswith("ITEM: ENTRIES") or len(head.split()) - 2 != N_COLUMNS:
+            raise DemdtInputError(f"{source}: line {k + 9}", head[:40],
+                                  f"expected ITEM: ENTRIES with {N_COLUMNS} columns ({' '.join(LOCAL_KEYWORDS)})")
+        body = lines[k + 9:k + 9 + count]
+        if len(body) < count:
+            break
+        try:
+            rows = np.array(" ".join(body).split(), dtype=float).reshape(count, N_COLUMNS)
+        except ValueError:
+            raise DemdtInputError(f"{source}: line {k + 10}", "entries", f"expected {count} rows of "
+                                  f"{N_COLUMNS} numbers") from None
+        out.append((step, rows))
+        k += 9 + count
+    return out
+
+
+# ----------------------------------------------------------------------------- the onset speed
+@dataclass(frozen=True)
+class NormalLaw:
+    """The Hertz normal law of one kind of contact: m* (kg), k_H = 4/3 E* sqrt(R*) (N/m^(3/2)), zeta."""
+
+    effective_mass: float
+    hertz_coefficient: float
+    damping_ratio: float
+
+    @classmethod
+    def of_pair(cls, pair: Pair) -> "NormalLaw":
+        return cls(pair.effective_mass, hertz_coefficient(pair.effective_youngs_modulus, pair.effective_radius),
+                   damping_ratio_from_restitution(pair.restitution))
+
+    def energy(self, speed):
+        """1/2 m* v^2, J."""
+        return 0.5 * self.effective_mass * np.asarray(speed, dtype=float) ** 2
+
+
+@lru_cache(maxsize=8)
+def _trajectory(damping_ratio: float):
+    """The dimensionless contact (module doc): (s, y, y') on a fine grid, from y = 0 to y = 0 again."""
+    from scipy.integrate import solve_ivp
+
+    c = SQRT5 * damping_ratio
+
+    def rhs(_t, u):
+        y = max(u[0], 0.0)
+        return (u[1], -(y * math.sqrt(y) + c * math.sqrt(math.sqrt(y)) * u[1]))
+
+    def end(_t, u):
+        return u[0]
+
+    end.terminal, end.direction = True, -1
+    t0 = 1e-9                         # the series start y ~ s avoids the y^(1/4) singularity at 0
+    sol = solve_ivp(rhs, (t0, 50.0), (t0, 1.0), method="DOP853", rtol=1e-11, atol=1e-14, events=end,
+                    dense_output=True)
+    s_end = float(sol.t_events[0][0])
+    s = np.concatenate([np.geomspace(t0, 1e-3, 200), np.linspace(1e-3, s_end, 4000)[1:]])
+    y, yd = sol.sol(s)
+    return s, np.maximum(y, 1e-300), yd
+
+
+def onset_speed(overlap, approach_rate, law: NormalLaw) -> np.ndarray:
+    """The normal speed v0 (m/s) at the onset of contacts seen with ``overlap`` delta (m) and normal
+    ``approach_rate`` w (m/s, positive approaching), by running the normal law back to delta = 0 (module
+    doc). delta <= 0 gives |w|."""
+    d = np.atleast_1d(np.asarray(overlap, dtype=float))
+    w = np.atleast_1d(np.asarray(approach_rate, dtype=float))
+    s, y, yd = _trajectory(float(law.damping_ratio))
+    length = (law.effective_mass / law.hertz_coefficient) ** 0.4
+    peak = int(np.argmax(yd <= 0.0))
+    log_r = np.log(np.abs(yd) + 1e-300) - 1.25 * np.log(y)
+    v0 = np.abs(w).copy()
+    touching = d > 0.0
+    u = np.where(touching, d, 1.0) / length
+    with np.errstate(divide="ignore"):
+        r = np.where(touching, np.log(np.abs(w) + 1e-300) - 1.25 * np.log(u), np.inf)
+    for branch, idx in ((w >= 0.0, np.arange(peak)), (w < 0.0, np.arange(peak, len(s)))):
+        sel = touching & branch
+        if not sel.any():
+            continue
+        lr = log_r[idx]
+        order = np.argsort(lr)
+        ss = np.interp(r[sel], lr[order], s[idx][order])        # clamped at the branch's ends
+        ys, yds = np.interp(ss, s, y), np.interp(ss, s, yd)
+        kinetic = yds * yds > ys ** 2.5                         # the better-conditioned of the two relations
+        v0[sel] = np.where(kinetic, np.abs(w[sel]) / np.maximum(np.abs(yds), 1e-300), (u[sel] / ys) ** 1.25)
+    return v0
+
+
+# ----------------------------------------------------------------------------- impacts
+@dataclass(frozen=True)
+class Impacts:
+    """The impacts found in a sampled window (SI).
+
+    time : s, the sample at which each was first seen; energy : J; wall : True for ball–wall;
+    window : (first, last) sample time, s (impacts are counted in (first, last]);
+    sample_interval : s; samples : the number of samples."""
+
+    time: np.ndarray
+    energy: np.ndarray
+    wall: np.ndarray
+    window: tuple[float, float]
+    sample_interval: float
+    samples: int
+
+    @property
+    def duration(self) -> float:
+        return self.window[1] - self.window[0]
+
+
+def _pair_new(prev: np.ndarray, rows: np.ndarray):
+    """(this sample's pair keys, which rows are new): a key is min(id) * 2^32 + max(id)."""
+    ids = rows[:, _ID:_ID + 2].astype(np.int64)
+    keys = ids.min(axis=1) * (1 << 32) + ids.max(axis=1)
+    return keys, ~np.isin(keys, prev)
+
+
+def _wall_new(prev: tuple, rows: np.ndarray, cos_same: float):
+    """(this sample's (atoms, normals), which rows are new, the normals): a row is new unless a wall
+    contact of its ball in the previous sample, or an earlier row of its ball in this one, has a normal
+    within the angle whose cosine is ``cos_same``."""
+    atoms = rows[:, _ID + 2].astype(np.int64)
+    n = rows[:, _POS:_POS + 3] - rows[:, _POS + 3:_POS + 6]
+    n /= np.maximum(np.linalg.norm(n, axis=1), 1e-300)[:, None]
+    prev_atoms, prev_n = prev
+    kept = ((atoms[:, None] == prev_atoms[None, :]) & (n @ prev_n.T >= cos_same)).any(axis=1)
+    earlier = np.tri(len(atoms), k=-1, dtype=bool)
+    dup = (earlier & (atoms[:, None] == atoms[None, :]) & (n @ n.T >= cos_same)).any(axis=1)
+    return (atoms, n), ~(kept | dup), n
+
+
+def find_impacts(pair_snapshots, wall_snapshots, time_step: float, pair_law: NormalLaw,
+                 wall_law: NormalLaw) -> Impacts:
+    """The impacts (module doc) of the snapshots of :func:`read_local_dump` (ball–ball, ball–wall; the
+    same timesteps in both) of a run at ``time_step`` (s); the laws give m*, k_H and zeta of each kind."""
+    dt = check_real("time_step", time_step, low=0.0)
+    steps = [s for s, _ in pair_snapshots]
+    if steps != [s for s, _ in wall_snapshots]:
+        raise DemdtInputError("wall_snapshots", f"{len(wall_snapshots)} snapshots",
+                              f"expected the timesteps of the {len(pair_snapshots)} ball-ball snapshots")
+    if len(steps) < 2 or any(b <= a for a, b in zip(steps, steps[1:])):
+        raise DemdtInputError("pair_snapshots", f"{len(steps)} snapshots", "expected at least 2, in increasing steps")
+    cos_same = math.cos(math.radians(WALL_SAME_CONTACT_DEGREES))
+    seen = {False: [], True: []}                 # wall? -> [(step, overlaps, approach rates)]
+    prev_pairs, prev_walls = np.zeros(0, dtype=np.int64), (np.zeros(0, dtype=np.int64), np.zeros((0, 3)))
+    for k, ((step, p), (_, w)) in enumerate(zip(pair_snapshots, wall_snapshots)):
+        prev_pairs, new_p = _pair_new(prev_pairs, p)
+        prev_walls, new_w, n_w = _wall_new(prev_walls, w, cos_same)
+        if k == 0:
+            continue
+        if new_p.any():
+            q = p[new_p]
+            d = q[:, _POS + 3:_POS + 6] - q[:, _POS:_POS + 3]
+            n = d / np.maximum(np.linalg.norm(d, axis=1), 1e-300)[:, None]
+            rate = np.einsum("ij,ij->i", q[:, _VEL:_VEL + 3] - q[:, _VEL + 3:_VEL + 6], n)
+            seen[False].append((np.full(len(q), step), q[:, _DELTA], rate))
+        if new_w.any():
+            q = w[new_w]
+            rate = np.einsum("ij,ij->i", q[:, _VEL + 3:_VEL + 6] - q[:, _VEL:_VEL + 3], n_w[new_w])
+            seen[True].append((np.full(len(q), step), q[:, _DELTA], rate))
+    times, energies, walls = [], [], []
+    for wall, law in ((False, pair_law), (True, wall_law)):
+        if seen[wall]:
+            step, delta, rate = (np.concatenate(x) for x in zip(*seen[wall]))
+            times.append(step * dt)
+            energies.append(law.energy(onset_speed(delta, rate, law)))
+            walls.append(np.full(len(step), wall))
+    cat = lambda parts, kind: np.concatenate(parts) if parts else np.zeros(0, dtype=kind)
+    order = np.argsort(cat(times, float), kind="stable")
+    return Impacts(time=cat(times, float)[order], energy=cat(energies, float)[order], wall=cat(walls, bool)[order],
+                   window=(steps[0] * dt, steps[-1] * dt), sample_interval=(steps[1] - steps[0]) * dt,
+                   samples=len(steps))
+
+
+# ----------------------------------------------------------------------------- statistics
+SPECTRUM_OBSERVABLES = {
+    "impact_rate": "impacts (ball-ball and ball-wall) per second, 1/s",
+    "impact_energy": "mean impact energy 1/2 m* v0^2 (v0 the normal speed at a contact's onset), J",
+    "impact_e90": "90th percentile of the impact energy, J",
+    "impact_e99": "99th percentile of the impact energy, J",
+    "impact_fraction": "fraction of impacts above the case's energy threshold",
+}
+"""The scalar observables of a spectrum (:func:`spectrum_statistics`)."""
+
+
+def _statistics(energy: np.ndarray, duration: float, threshold: float) -> np.ndarray:
+    if len(energy) == 0:
+        return np.array([0.0, math.nan, math.nan, math.nan, math.nan])
+    q90, q99 = np.percentile(energy, PERCENTILES)
+    return np.array([len(energy) / duration, float(np.mean(energy)), q90, q99, float(np.mean(energy > threshold))])
+
+
+def spectrum_statistics(impacts: Impacts, threshold: float, *, floor: float = 0.0, blocks: int = BLOCKS,
+                        resamples: int = RESAMPLES, seed: int = 0) -> tuple[dict, dict]:
+    """({name: value}, {name: standard error}) of :data:`SPECTRUM_OBSERVABLES` over the impacts above
+    ``floor`` (J); ``threshold`` (J) for ``impact_fraction``. The standard errors: a bootstrap over
+    ``blocks`` equal time blocks of the window (:func:`demdt.verify.stats.block_bootstrap`)."""
+    thr = check_real("threshold", threshold, low=0.0)
+    low = check_real("floor", floor, low=0.0, low_open=False)
+    keep = impacts.energy > low
+    e, t = impacts.energy[keep], impacts.time[keep]
+    t0, t1 = impacts.window
+    edges = np.linspace(t0, t1, blocks + 1)
+    which = np.clip(np.searchsorted(edges, t, side="left") - 1, 0, blocks - 1)
+    parts = [e[which == b] for b in range(blocks)]
+    duration = impacts.duration
+    value = _statistics(e, duration, thr)
+    err = block_bootstrap(parts, lambda chosen: _statistics(np.concatenate(chosen), duration, thr),
+                          resamples=resamples, seed=seed)
+    names = tuple(SPECTRUM_OBSERVABLES)
+    return dict(zip(names, map(float, value))), dict(zip(names, map(float, err)))
+
+
+def histogram(impacts: Impacts, edges) -> dict:
+    """The spectrum as a histogram: ``edges`` (J, increasing), ``counts`` per bin (ball-ball and
+    ball-wall), ``rate_per_s`` (counts / window duration), plus ``below`` and ``above`` the edges."""
+    ed = np.asarray(edges, dtype=float)
+    if ed.ndim != 1 or len(ed) < 2 or np.any(np.diff(ed) <= 0):
+        raise DemdtInputError("edges", edges, "expected at least two increasing energies")
+    out = {"edges_J": ed.tolist(), "window_s": list(impacts.window), "sample_interval_s": impacts.sample_interval,
+           "impacts": int(len(impacts.energy))}
+    for kind, sel in (("ball_ball", ~impacts.wall), ("ball_wall", impacts.wall)):
+        out[f"counts_{kind}"] = np.histogram(impacts.energy[sel], ed)[0].astype(int).tolist()
+    out["below"] = int(np.sum(impacts.energy < ed[0]))
+    out["above"] = int(np.sum(impacts.energy >= ed[-1]))
+    return out
