@@ -29,6 +29,11 @@ Set-up (written from the LIGGGHTS manual, not taken from any example script):
   mostly noise), ``compute ke`` (translational KE), ``compute erotate/sphere`` (rotational KE), the mesh
   torque about y (``f_cad[5]``, the torque the balls exert on the drum, N m) and the charge's centre of
   mass (``compute com``); ``thermo_modify lost ignore norm no``; written to ``drum.log``.
+* The impact-energy spectrum (:mod:`demdt.verify.impacts`): over the last ``impact_window`` of the run
+  (a second ``run``), ``dump local`` of ``compute pair/gran/local`` and ``wall/gran/local`` every
+  :attr:`DrumCase.impact_sample_interval` (the shortest contact time / :data:`SAMPLES_PER_CONTACT`, the
+  same simulated interval at every step); the impacts found there give the scalar observables of
+  :data:`demdt.verify.impacts.SPECTRUM_OBSERVABLES` and the histogram ``spectra["impacts"]``.
 """
 
 from __future__ import annotations
@@ -38,7 +43,7 @@ import os
 import subprocess
 import tempfile
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import ClassVar
 
 import numpy as np
@@ -48,6 +53,8 @@ from demdt.errors import DemdtInputError, check_real
 from demdt.model.contactset import ContactSet, ParticleClass, Wall
 from demdt.model.materials import Material, check_restitution
 from demdt.model.presets import get_preset
+from demdt.laws.hertz import contact_time, hertz_coefficient
+from demdt.verify import impacts
 from demdt.verify.case import CaseRun, failed_run
 from demdt.verify.cases import register
 from demdt.verify.stl import drum_mesh
@@ -88,6 +95,17 @@ QUICK_TIME = 0.6
 STARTUP_FRACTION = 0.4
 """The share of a run dropped before the steady window: the charge is lifted into its steady shape within
 a quarter revolution (0.16 s at the default speed), well inside 0.4 x 0.6 s."""
+IMPACT_WINDOW = 1 / 6
+"""The share of a run, at its end, whose contacts are dumped for the impact spectrum (0.1 s of the quick
+0.6 s run, 0.33 s of the default 2 s: about 12 500 and 42 000 samples)."""
+SAMPLES_PER_CONTACT = 2.5
+"""The impact sample interval is the shortest contact time (ball-ball at the top speed) over this: every
+collision is seen at least twice (once at most for those beyond 2.5^5 ~ 100 x the top speed)."""
+MAX_IMPACT_SAMPLES = 100_000
+"""The most contact samples a run may dump (about 300 MB of text for the default drum's ~18 contacts)."""
+IMPACT_FLOOR = 1e-3
+"""Impacts below this fraction of :attr:`DrumCase.impact_threshold` are the resting charge's contacts
+closing and opening again (normal speeds under ~1 cm/s): kept in the histogram, left out of the statistics."""
 
 
 @register
@@ -104,6 +122,8 @@ class DrumCase:
     ball_radius : r, m; n_balls : number of balls (>= 1).
     friction, restitution : ball–ball and ball–wall; ``None`` takes the material's.
     seed : the seed of the initial jitter (an integer >= 0).
+    impact_window : the share of the run, at its end, sampled for the impact spectrum, in (0, 1 -
+        startup_fraction].
     """
 
     drum_radius: float = 0.06
@@ -119,6 +139,7 @@ class DrumCase:
     friction: float | None = None
     restitution: float | None = None
     seed: int = 12345
+    impact_window: float = IMPACT_WINDOW
 
     name: ClassVar[str] = "drum"
     description: ClassVar[str] = ("rotating drum with lifters, steel balls, mesh walls (STL), fix move/mesh "
@@ -128,6 +149,8 @@ class DrumCase:
                   "= -torque x omega), N m",
         "ke_trans": "translational kinetic energy of the charge, J",
         "ke_rot": "rotational kinetic energy of the charge, J",
+        **impacts.SPECTRUM_OBSERVABLES,
+        "impact_fraction": "fraction of impacts above m g d (a ball dropped by its own diameter)",
     }
     startup_fraction: ClassVar[float] = STARTUP_FRACTION
 
@@ -148,6 +171,7 @@ class DrumCase:
         if self.restitution is not None:
             set_("restitution", check_restitution(self.restitution))
         set_("seed", _positive_int("seed", self.seed, 0))
+        set_("impact_window", check_real("impact_window", self.impact_window, low=0.0, high=1 - STARTUP_FRACTION))
         if self.lifters:
             set_("lifter_height", check_real("lifter_height", self.lifter_height, low=0.0,
                                              high=0.5 * self.drum_radius, high_open=True))
@@ -220,6 +244,28 @@ class DrumCase:
         w_r = self.angular_velocity * self.drum_radius
         return self.charge_mass * (2 * w_r ** 2 + 4 * GRAVITY * self.drum_radius)
 
+    @property
+    def impact_sample_interval(self) -> float:
+        """tau_s = min t_c / :data:`SAMPLES_PER_CONTACT`, s: t_c the Hertz duration
+        (:func:`demdt.laws.hertz.contact_time`) of the ball-ball and ball-wall contacts at the top speed."""
+        v = self.speed_range()[1]
+        return min(contact_time(p.effective_mass, hertz_coefficient(p.effective_youngs_modulus, p.effective_radius),
+                                v) for p in self.contacts().pairs()) / SAMPLES_PER_CONTACT
+
+    @property
+    def impact_threshold(self) -> float:
+        """m g d, J: the energy of a ball dropped by its own diameter (``impact_fraction``'s threshold)."""
+        return self.material.sphere_mass(self.ball_radius) * GRAVITY * 2 * self.ball_radius
+
+    def impact_laws(self) -> tuple:
+        """(ball-ball, ball-wall) :class:`demdt.verify.impacts.NormalLaw`."""
+        ball, wall = self.contacts().pairs()
+        return impacts.NormalLaw.of_pair(ball), impacts.NormalLaw.of_pair(wall)
+
+    def impact_edges(self) -> np.ndarray:
+        """The histogram's energies, J: 4 bins a decade from 1e-8 to 1e2 x :attr:`impact_threshold`."""
+        return self.impact_threshold * 10.0 ** (np.arange(-32, 9) / 4)
+
     def mesh(self):
         return drum_mesh(self.drum_radius, self.drum_length, self.segments, self.lifters,
                          self.lifter_height, self.lifter_width)
@@ -246,6 +292,7 @@ class DrumCase:
     def script(self, time_step: float, simulated_time: float, sample_interval: float) -> str:
         """A complete LIGGGHTS 3.8 input script (reads ``drum.stl`` from its directory, logs to ``drum.log``)."""
         steps, every = _steps(time_step, simulated_time, sample_interval)
+        window, impact_every = self._impact_steps(time_step, steps, every)
         m = self.material
         e, mu = self.pair_restitution, self.pair_friction
         R, L, h = self.drum_radius, self.drum_length, self.lifter_height if self.lifters else 0.0
@@ -291,9 +338,23 @@ class DrumCase:
             "thermo_style custom " + " ".join(_KEYWORDS),
             "thermo_modify lost ignore norm no",
             f"thermo {every}",
-            f"run {steps}",
+            *impacts.compute_lines(),
+            f"run {steps - window}",
+            *impacts.dump_lines(impact_every),
+            f"run {window}",
         ]
         return "\n".join(lines) + "\n"
+
+    def _impact_steps(self, time_step: float, steps: int, every: int) -> tuple[int, int]:
+        """(the spectrum window's steps, from a multiple of the thermo interval to the end; its dump
+        interval, steps)."""
+        window = steps - min(steps // every, round((1 - self.impact_window) * steps / every)) * every
+        impact_every = max(1, round(self.impact_sample_interval / time_step))
+        if window // impact_every > MAX_IMPACT_SAMPLES:
+            raise DemdtInputError("impact_window", self.impact_window,
+                                  f"gives {window // impact_every} contact samples; at most {MAX_IMPACT_SAMPLES} "
+                                  "(shorten the run or the window)")
+        return window, impact_every
 
 
 def _steps(time_step: float, simulated_time: float, sample_interval: float) -> tuple[int, int]:
@@ -310,7 +371,8 @@ def _steps(time_step: float, simulated_time: float, sample_interval: float) -> t
 
 def parse_thermo(text: str) -> np.ndarray:
     """The thermo rows ``(n, 7)`` of a drum log (step, atoms, then the interval means of KE_trans, KE_rot,
-    torque, x_cm, z_cm); nan and inf are kept as floats."""
+    torque, x_cm, z_cm); nan and inf are kept as floats. The row a second ``run`` repeats at its start
+    is kept once."""
     rows, inside = [], False
     for line in text.splitlines():
         words = line.split()
@@ -322,9 +384,12 @@ def parse_thermo(text: str) -> np.ndarray:
                 inside = False
                 continue
             try:
-                rows.append([float(w) for w in words])
+                row = [float(w) for w in words]
             except ValueError:
                 inside = False
+                continue
+            if not rows or row[0] != rows[-1][0]:
+                rows.append(row)
     return np.array(rows, dtype=float).reshape(-1, _N_COLUMNS)
 
 
@@ -359,6 +424,8 @@ def run_drum(case: DrumCase, time_step: float, simulated_time: float, *, sample_
         wall = time.perf_counter() - t0
         log = os.path.join(tmp, LOG_FILE)
         data = parse_thermo(open(log).read() if os.path.exists(log) else proc.stdout)
+        dumps = [open(os.path.join(tmp, f)).read() if os.path.exists(os.path.join(tmp, f)) else ""
+                 for f in (impacts.PAIR_DUMP, impacts.WALL_DUMP)]
     out = proc.stdout + proc.stderr
     if proc.returncode != 0 or "ERROR" in out:
         err = next((ln.strip() for ln in out.splitlines() if "ERROR" in ln), f"exit status {proc.returncode}")
@@ -380,4 +447,25 @@ def run_drum(case: DrumCase, time_step: float, simulated_time: float, *, sample_
         i = int(np.argmax(ke > limit))
         return result("unstable", f"kinetic energy {ke[i]:.3g} J above {limit:.3g} J at "
                       f"t = {data[i, 0] * time_step:.6g} s", data, wall)
-    return result("ok", "", data, wall)
+    run = result("ok", "", data, wall)
+    try:
+        return spectrum_run(case, run, *dumps)
+    except DemdtInputError as exc:
+        return result("failed", f"the contact dumps: {exc}", data, wall)
+
+
+def spectrum_run(case: DrumCase, run: CaseRun, pair_dump: str, wall_dump: str) -> CaseRun:
+    """``run`` with the impact spectrum of the text of its two contact dumps (:mod:`demdt.verify.impacts`):
+    the scalars and standard errors of :func:`~demdt.verify.impacts.spectrum_statistics` (impacts above
+    :data:`IMPACT_FLOOR` x the threshold) and ``spectra["impacts"]``, the histogram of every impact
+    (:meth:`DrumCase.impact_edges`) with the analysis time ``analysis_s``."""
+    t0 = time.perf_counter()
+    found = impacts.find_impacts(impacts.read_local_dump(pair_dump, impacts.PAIR_DUMP),
+                                 impacts.read_local_dump(wall_dump, impacts.WALL_DUMP), run.time_step,
+                                 *case.impact_laws())
+    value, err = impacts.spectrum_statistics(found, case.impact_threshold, floor=IMPACT_FLOOR * case.impact_threshold)
+    hist = impacts.histogram(found, case.impact_edges())
+    hist.update(threshold_J=case.impact_threshold, floor_J=IMPACT_FLOOR * case.impact_threshold,
+                analysis_s=time.perf_counter() - t0)
+    return replace(run, scalars={**run.scalars, **value}, scalar_stderr={**run.scalar_stderr, **err},
+                   spectra={**run.spectra, "impacts": hist})

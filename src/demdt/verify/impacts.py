@@ -26,24 +26,21 @@ Its energy. At the first sample of a contact, the overlap delta and the normal a
 (ball–ball: (v_i - v_j) . n with n = (x_j - x_i)/|x_j - x_i|; ball–wall: (v_i - v_wall) . n with n from
 x_i to the contact point; positive while approaching) are known, but the contact began up to tau_s
 before and has already taken energy out of the normal motion. The onset speed v0 is found by running the
-contact back to delta = 0 (:func:`onset_speed`): the Hertz normal law with LIGGGHTS' damping
-(:mod:`demdt.laws.hertz`), m* delta'' = -k_H delta^(3/2) - c_H delta^(1/4) delta', has the universal
-solution delta = v0 T y(t/T), T = (m*/(k_H sqrt(v0)))^(2/5), with y the solution of
-y'' = -y^(3/2) - sqrt(5) zeta y^(1/4) y', y(0) = 0, y'(0) = 1 (zeta from e). The quantity
-r = |w| / (delta / L)^(5/4), L = (m*/k_H)^(2/5), equals |y'(s)| / y(s)^(5/4) at the dimensionless
-time s of the sample: it falls monotonically from infinity to 0 during compression and rises again during
-restitution, so the sign of w and r give s, and v0 = |w| / |y'(s)|. The impact energy is
-E = 1/2 m* v0^2 (ball–wall: m* = m of the ball, the wall's velocity subtracted).
+contact back, step by step, through LIGGGHTS' own velocity Verlet and Hertz normal law with its damping
+(:func:`onset_speed`; the law of :mod:`demdt.laws.hertz`, F = k_H delta^(3/2) + c_H delta^(1/4) w) until
+the overlap is gone: v0 is the approach speed of the step that closed the gap, the speed before any
+contact force acted. The impact energy is E = 1/2 m* v0^2 (ball–wall: m* = m of the ball, the wall's own
+velocity subtracted).
 
-Bias. The inversion is exact for an isolated contact of the continuous law. Its errors: (i) the engine's
-own time integration (at dt = t_c/2.5, the largest step of demdt's ladder, it shifts a head-on estimate
-by a few per cent; the LIGGGHTS test states it); (ii) other forces between onset and sample (gravity,
-g tau_s ~ 1e-4 m/s; other contacts of a ball in a dense bed); (iii) a pair that separates and touches
-again within one interval is one impact; (iv) friction does not enter: the normal law does not depend on
-it. Without the inversion (1/2 m* w^2 of the first sample) the energy is 20 % low on average at
-tau_s = 0.4 t_c for e = 0.8 and as low as 0 for a sample near the largest compression; with the elastic
-energy added (1/2 m* w^2 + 2/5 k_H delta^(5/2)) still 11 % low (the dashpot's early work): hence the
-inversion.
+Bias. The backward run is the engine's step inverted, so for an isolated head-on contact it returns the
+approach speed to the dump's precision (6 digits; tests: 1e-5 at demdt's step, twice and half it, in
+LIGGGHTS), at any step and any sample phase: the estimator itself does not depend on dt. What it leaves
+out: (i) other forces on the two bodies between onset and sample (gravity, g tau_s ~ 1e-4 m/s; the other
+contacts of a ball in the bed); (ii) a pair that separates and touches again within one interval is one
+impact; (iii) the normal law alone is inverted: friction and rolling do not enter it (LIGGGHTS' normal
+force does not depend on them). Without the backward run, 1/2 m* w^2 of the first sample is low by up to
+100 % (a sample near the largest compression); 1/2 m* w^2 + 2/5 k_H delta^(5/2) (kinetic plus elastic
+energy) still by 11 % on average at tau_s = 0.4 t_c and e = 0.8 (the dashpot's early work).
 
 Statistics (:func:`spectrum_statistics`): the impact rate, the mean energy, the upper percentiles E90 and
 E99, and the fraction of impacts above a threshold, each with a standard error from a bootstrap over time
@@ -54,7 +51,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 
@@ -146,55 +142,43 @@ class NormalLaw:
         return 0.5 * self.effective_mass * np.asarray(speed, dtype=float) ** 2
 
 
-@lru_cache(maxsize=8)
-def _trajectory(damping_ratio: float):
-    """The dimensionless contact (module doc): (s, y, y') on a fine grid, from y = 0 to y = 0 again."""
-    from scipy.integrate import solve_ivp
-
-    c = SQRT5 * damping_ratio
-
-    def rhs(_t, u):
-        y = max(u[0], 0.0)
-        return (u[1], -(y * math.sqrt(y) + c * math.sqrt(math.sqrt(y)) * u[1]))
-
-    def end(_t, u):
-        return u[0]
-
-    end.terminal, end.direction = True, -1
-    t0 = 1e-9                         # the series start y ~ s avoids the y^(1/4) singularity at 0
-    sol = solve_ivp(rhs, (t0, 50.0), (t0, 1.0), method="DOP853", rtol=1e-11, atol=1e-14, events=end,
-                    dense_output=True)
-    s_end = float(sol.t_events[0][0])
-    s = np.concatenate([np.geomspace(t0, 1e-3, 200), np.linspace(1e-3, s_end, 4000)[1:]])
-    y, yd = sol.sol(s)
-    return s, np.maximum(y, 1e-300), yd
+MAX_BACK_STEPS = 100_000
+"""The most steps :func:`onset_speed` runs a contact back (a contact seen that late is not an impact onset)."""
 
 
-def onset_speed(overlap, approach_rate, law: NormalLaw) -> np.ndarray:
-    """The normal speed v0 (m/s) at the onset of contacts seen with ``overlap`` delta (m) and normal
-    ``approach_rate`` w (m/s, positive approaching), by running the normal law back to delta = 0 (module
-    doc). delta <= 0 gives |w|."""
-    d = np.atleast_1d(np.asarray(overlap, dtype=float))
-    w = np.atleast_1d(np.asarray(approach_rate, dtype=float))
-    s, y, yd = _trajectory(float(law.damping_ratio))
-    length = (law.effective_mass / law.hertz_coefficient) ** 0.4
-    peak = int(np.argmax(yd <= 0.0))
-    log_r = np.log(np.abs(yd) + 1e-300) - 1.25 * np.log(y)
-    v0 = np.abs(w).copy()
-    touching = d > 0.0
-    u = np.where(touching, d, 1.0) / length
-    with np.errstate(divide="ignore"):
-        r = np.where(touching, np.log(np.abs(w) + 1e-300) - 1.25 * np.log(u), np.inf)
-    for branch, idx in ((w >= 0.0, np.arange(peak)), (w < 0.0, np.arange(peak, len(s)))):
-        sel = touching & branch
-        if not sel.any():
-            continue
-        lr = log_r[idx]
-        order = np.argsort(lr)
-        ss = np.interp(r[sel], lr[order], s[idx][order])        # clamped at the branch's ends
-        ys, yds = np.interp(ss, s, y), np.interp(ss, s, yd)
-        kinetic = yds * yds > ys ** 2.5                         # the better-conditioned of the two relations
-        v0[sel] = np.where(kinetic, np.abs(w[sel]) / np.maximum(np.abs(yds), 1e-300), (u[sel] / ys) ** 1.25)
+def onset_speed(overlap, approach_rate, law: NormalLaw, time_step: float) -> np.ndarray:
+    """The normal speed v0 (m/s) before the onset of contacts seen at the end of a step with ``overlap``
+    delta_n (m) and normal ``approach_rate`` w_n (m/s, positive approaching), found by running LIGGGHTS'
+    velocity Verlet back to delta <= 0 (module doc). delta_n <= 0 gives |w_n|.
+
+    The step (``fix nve/sphere``): w_(k-1/2) = w_(k-1) - dt/2 F_(k-1)/m*, delta_k = delta_(k-1) + dt w_(k-1/2),
+    F_k = k_H delta_k^(3/2) + c_H delta_k^(1/4) w_(k-1/2) (the force is computed after the half kick),
+    w_k = w_(k-1/2) - dt/2 F_k/m*. Backwards, w_(n-1/2) = (w_n + dt/2 k_H delta_n^(3/2)/m*) /
+    (1 - dt/2 c_H delta_n^(1/4)/m*), then w_(k-1/2) = (w_(k+1/2) + dt k_H delta_k^(3/2)/m*) /
+    (1 - dt c_H delta_k^(1/4)/m*) with delta_k = delta_(k+1) - dt w_(k+1/2), until delta_k <= 0 (or below
+    1e-9 of a step's travel: rounding): v0 is the w_(k+1/2) that closed the gap. NaN for a contact not
+    closed within :data:`MAX_BACK_STEPS`."""
+    dt = check_real("time_step", time_step, low=0.0)
+    d = np.array(np.atleast_1d(overlap), dtype=float)
+    w = np.array(np.atleast_1d(approach_rate), dtype=float)
+    if d.shape != w.shape:
+        raise DemdtInputError("approach_rate", f"shape {w.shape}", f"expected the shape of overlap {d.shape}")
+    m, k = law.effective_mass, law.hertz_coefficient
+    c = SQRT5 * law.damping_ratio * math.sqrt(m * k)
+    v0 = np.abs(w)
+    live = d > 0.0
+    dp = np.where(live, d, 0.0)
+    w = np.where(live, (w + 0.5 * dt * k * dp ** 1.5 / m) / (1.0 - 0.5 * dt * c * dp ** 0.25 / m), w)
+    for _ in range(MAX_BACK_STEPS):
+        if not live.any():
+            break
+        d_prev = d - dt * w
+        done = live & (d_prev <= 1e-9 * dt * np.abs(w))     # a rounding-level overlap is none (delta^(1/4))
+        v0[done] = np.abs(w[done])
+        live &= ~done
+        d = np.where(live, d_prev, 0.0)
+        w = np.where(live, (w + dt * k * d ** 1.5 / m) / (1.0 - dt * c * d ** 0.25 / m), w)
+    v0[live] = math.nan
     return v0
 
 
@@ -274,12 +258,12 @@ def find_impacts(pair_snapshots, wall_snapshots, time_step: float, pair_law: Nor
         if seen[wall]:
             step, delta, rate = (np.concatenate(x) for x in zip(*seen[wall]))
             times.append(step * dt)
-            energies.append(law.energy(onset_speed(delta, rate, law)))
+            energies.append(law.energy(onset_speed(delta, rate, law, dt)))
             walls.append(np.full(len(step), wall))
     cat = lambda parts, kind: np.concatenate(parts) if parts else np.zeros(0, dtype=kind)
     order = np.argsort(cat(times, float), kind="stable")
     return Impacts(time=cat(times, float)[order], energy=cat(energies, float)[order], wall=cat(walls, bool)[order],
-                   window=(steps[0] * dt, steps[-1] * dt), sample_interval=(steps[1] - steps[0]) * dt,
+                   window=(steps[0] * dt, steps[-1] * dt), sample_interval=float(np.median(np.diff(steps))) * dt,
                    samples=len(steps))
 
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 import time
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 from .. import exitcodes
 from ..errors import DemdtInputError
@@ -44,7 +44,8 @@ DEFAULT_TIMEOUT = 3600.0
 @dataclass(frozen=True)
 class RungResult:
     """One rung: its step and how its run ended (``status`` a CaseRun status or ``not-run``), the particle
-    count, wall-clock time (s), the number of steps and each observable (empty unless ``ok``)."""
+    count, wall-clock time (s), the number of steps, each observable (empty unless ``ok``) and the run's
+    spectra (:attr:`demdt.verify.case.CaseRun.spectra`, shown, not compared)."""
 
     rung: Rung
     status: str
@@ -53,6 +54,7 @@ class RungResult:
     wall_time_s: float
     steps: int
     observed: tuple[Observed, ...]
+    spectra: dict = field(default_factory=dict)
 
     @property
     def differs(self) -> bool:
@@ -106,7 +108,8 @@ class VerifyResult:
                        "wall_time_s": r.wall_time_s, "steps": r.steps,
                        "observables": {o.name: {"mean": o.mean, "stderr": o.stderr, "plateau": o.plateau,
                                                 "z": o.z, "relative_difference": o.relative_difference}
-                                       for o in r.observed}} for r in self.rungs],
+                                       for o in r.observed},
+                       "spectra": r.spectra} for r in self.rungs],
         })
 
 
@@ -151,7 +154,7 @@ def verify(case, *, quick: bool = False, simulated_time: float | None = None, ob
             rows.append(RungResult(rung, NOT_RUN, "listed, not run (--quick)", 0, math.nan, ladder.steps(rung), ()))
         else:
             rows.append(RungResult(rung, run.status, run.message, run.n_particles, run.wall_time_s,
-                                   ladder.steps(rung), observed.get(rung.role, ())))
+                                   ladder.steps(rung), observed.get(rung.role, ()), run.spectra if run.ok else {}))
     status, message = _verdict(rows, ladder)
     return VerifyResult(case=case.name, description=case.description,
                         observables={n: case.observables[n] for n in names}, simulated_time_s=ladder.simulated_time,
