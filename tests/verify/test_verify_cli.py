@@ -174,3 +174,27 @@ def test_liggghts_missing_is_one_line(monkeypatch, tmp_path):
     assert code == 2 and out == "" and len(err.splitlines()) == 1
     assert "liggghts is not installed; install with: apt-get" in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_packing_cap_is_parsed_and_passed_to_the_bed():
+    import argparse
+
+    from demdt.verify.bed import BedCase
+    from demdt.verify.cli import _load_case, configure_parser
+
+    parser = argparse.ArgumentParser()
+    configure_parser(parser)
+    case = _load_case("bed", parser.parse_args(["bed", "--packing-cap"]))
+    assert isinstance(case, BedCase) and case.packing_cap is True
+    assert case.law_options() == BedCase(packing_cap=True).law_options() != {}
+    assert _load_case("bed", parser.parse_args(["bed"])).packing_cap is False
+
+
+@pytest.mark.parametrize("target", ["drum", "script"])
+def test_packing_cap_elsewhere_is_one_line(target, tmp_path):
+    if target == "script":
+        target = str(_script(tmp_path, _BASE + "run 1000\n"))
+    code, out, err = _run(["verify", target, "--packing-cap", "--html", str(tmp_path / "rep")])
+    assert code == 2 and out == "" and len(err.splitlines()) == 1 and "Traceback" not in err
+    assert "--packing-cap" in err and "packing cap: bed" in err
+    assert not (tmp_path / "rep").exists()

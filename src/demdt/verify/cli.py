@@ -1,4 +1,5 @@
-"""``demdt verify CASE | SCRIPT [--quick] [--observable NAME ...] [--json] [--html DIR] [--jobs N] [--np N]``.
+"""``demdt verify CASE | SCRIPT [--quick] [--observable NAME ...] [--json] [--html DIR] [--jobs N] [--np N]
+[--packing-cap]``.
 
 The command-line front end of :func:`demdt.verify.runner.verify`: a built-in case by name
 (:mod:`demdt.verify.cases`) or a user's LIGGGHTS script (:mod:`demdt.verify.script`), the flags parsed into
@@ -8,6 +9,7 @@ and the HTML report written whole or not at all. Exit status: the verdict's (doc
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import sys
@@ -34,6 +36,9 @@ def configure_parser(p) -> None:
                         "script: a thermo_style custom keyword, e.g. c_rke or v_torque)")
     p.add_argument("--velocity", help="script only: impact speed range for the recommendation, e.g. 0.2..2 "
                                       "(m/s; default 0.5..10)")
+    p.add_argument("--packing-cap", action="store_true",
+                   help="bed only: cap the ladder's recommendation at the packing's stability limit "
+                        "(recommend --packing with the plate's stress as the bed depth)")
     p.add_argument("--target-error", help="admissible collision error of the recommendation (default 5%%)")
     p.add_argument("--jobs", default="1", help="runs of the ladder at the same time (default 1)")
     p.add_argument("--np", default="1", help="MPI processes per run: mpirun --allow-run-as-root -np N liggghts "
@@ -51,6 +56,9 @@ def _load_case(target: str, args):
 
     if os.path.isfile(target):
         from .script import ScriptCase
+
+        if args.packing_cap:
+            _refuse_packing_cap(target)
         from ..model.options import parse_speeds
 
         velocity = parse_speeds(args.velocity, "--velocity") if args.velocity else None
@@ -60,7 +68,23 @@ def _load_case(target: str, args):
                                                            "states its own speed range")
     if os.sep in target or target.endswith((".in", ".liggghts", ".lmp")):
         raise DemdtInputError("script", target, "no such file")
-    return case_class(target)()
+    cls = case_class(target)
+    if not args.packing_cap:
+        return cls()
+    if not _has_packing_cap(cls):
+        _refuse_packing_cap(target)
+    return cls(packing_cap=True)
+
+
+def _has_packing_cap(cls) -> bool:
+    return "packing_cap" in {f.name for f in dataclasses.fields(cls)}
+
+
+def _refuse_packing_cap(target: str):
+    from .cases import case_class, case_names
+
+    names = [n for n in case_names() if _has_packing_cap(case_class(n))]
+    raise DemdtInputError("--packing-cap", target, "applies to the built-in cases with a packing cap: " + ", ".join(names))
 
 
 def _observables(args) -> list[str] | None:
