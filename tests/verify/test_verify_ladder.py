@@ -19,6 +19,7 @@ from demdt.errors import DemdtInputError
 from demdt.model.contactset import ContactSet
 from demdt.model.presets import get_preset
 from demdt.verify import ladder as ladder_module
+from demdt.verify import impacts as im
 from demdt.verify import report
 from demdt.verify.case import CaseRun
 from demdt.verify.ladder import MAX_PARTICLE_STEPS, RUNG_ROLES, build_ladder, check_cost
@@ -55,6 +56,7 @@ class Synthetic:
     status: dict = field(default_factory=dict)       # role -> run status
     count: dict = field(default_factory=dict)        # role -> particle count
     n_particles: int = 10
+    spectrum: bool = False                           # a histogram "impacts" per run
 
     name: ClassVar[str] = "synthetic"
     description: ClassVar[str] = "white noise"
@@ -83,8 +85,13 @@ class Synthetic:
         series = {"a": 1.0 + self.shift.get(k, 0.0) + 0.1 * rng.standard_normal(N),
                   "b": 2.0 + 0.1 * rng.standard_normal(N)}
         status = self.status.get(k, "ok")
+        spectra = {}
+        if self.spectrum:
+            events = 10.0 ** rng.uniform(-9, -3, 200)
+            spectra = {"impacts": im.histogram(im.Impacts(numpy.zeros(200), events, numpy.arange(200) % 2 == 0,
+                                                          (0.0, 0.1), 1e-5, 10001), 10.0 ** numpy.arange(-10, 0.1, 0.5))}
         return CaseRun(time_step, status, "" if status == "ok" else "synthetic trouble", self.count.get(k, self.n_particles),
-                       time_step * 1e4, t, series)
+                       time_step * 1e4, t, series, spectra=spectra)
 
 
 def test_ladder_is_recommend_and_the_rules(rec, patched):
@@ -196,3 +203,19 @@ def test_html_failure_leaves_nothing(rec, patched, tmp_path, monkeypatch):
     with pytest.raises(RuntimeError):
         report.write_html(res, tmp_path / "rep")
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.slow
+def test_spectra_reach_the_table_json_and_html(rec, patched, tmp_path):
+    res = verify(Synthetic(rec, spectrum=True), quick=True)
+    text = report.format_result(res)
+    assert "spectrum impacts" in text and text.count("200 events in 0..0.1 s") == 3
+    d = res.to_dict()
+    json.dumps(d, allow_nan=False)
+    ran = [g for g in d["rungs"] if g["status"] == "ok"]
+    assert len(ran) == 3 and all(sum(g["spectra"]["impacts"]["counts_ball_ball"]) == 100 for g in ran)
+    assert all(g["spectra"] == {} for g in d["rungs"] if g["status"] == "not-run")
+    out = report.write_html(res, tmp_path / "rep")
+    assert "spectrum_impacts.png" in {p.name for p in out.iterdir()}
+    html = (out / "index.html").read_text()
+    assert "Spectrum: impacts" in html and html.count("data:image/png;base64,") == 3

@@ -2,8 +2,9 @@
 
 :func:`format_result` is the table (the default output; ``--json`` prints
 :meth:`demdt.verify.runner.VerifyResult.to_dict` instead). :func:`write_html` writes ``index.html``
-(template ``verify.html.j2``), ``verify.json`` and one PNG per observable (its block average against dt
-with the error bars, the reference band, demdt's recommendation and the rules marked) into a temporary
+(template ``verify.html.j2``), ``verify.json``, one PNG per observable (its block average against dt
+with the error bars, the reference band, demdt's recommendation and the rules marked) and one per
+spectrum the runs have (the drum's impact energies: a histogram per rung, log energy axis) into a temporary
 directory beside the target and moves them there only when everything is written, so a failure leaves
 nothing half-written.
 """
@@ -84,6 +85,12 @@ def format_result(result) -> str:
             pct = f"{100 * o.relative_difference:+.1f}" if math.isfinite(o.relative_difference) else "-"
             flag = " !" if o.significant else ""
             lines.append(f"    {r.rung.role:<9}{o.mean:>12.4g}{_num(o.stderr, 2):>11}{z:>9}{pct:>9}{flag}{mark}")
+    for name, per in spectra(result).items():
+        lines += ["", f"  spectrum {name} (histogram in the HTML report and the JSON):"]
+        for role, h in per.items():
+            lines.append(f"    {role:<9}{h['impacts']:>7} events in {h['window_s'][0]:.4g}..{h['window_s'][1]:.4g} s, "
+                         f"sampled every {_time(h['sample_interval_s'])}"
+                         + (f", analysed in {h['analysis_s']:.2g} s" if "analysis_s" in h else ""))
     lines.append("")
     for role, steps, wall in savings(result):
         lines.append(f"  demdt's step against {role}: {steps:.3g} x fewer steps"
@@ -94,7 +101,44 @@ def format_result(result) -> str:
     return "\n".join(lines)
 
 
+def spectra(result) -> dict:
+    """{spectrum name: {rung role: histogram}} over the rungs that have one, in ladder order."""
+    out = {}
+    for r in result.rungs:
+        for name, h in r.spectra.items():
+            out.setdefault(name, {})[r.rung.role] = h
+    return out
+
+
 # ----------------------------------------------------------------------------- HTML
+def _plot_spectrum(plt, per: dict) -> bytes:
+    """A step histogram per rung: events per second and per bin against the energy (log axes)."""
+    import io
+
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    marks = {}
+    for k, (role, h) in enumerate(per.items()):
+        edges = np.asarray(h["edges_J"])
+        counts = sum(np.asarray(v, dtype=float) for key, v in h.items() if key.startswith("counts_"))
+        duration = h["window_s"][1] - h["window_s"][0]
+        ax.stairs(counts / duration, edges, color=f"C{k}", lw=1.5, label=f"{role} ({h['impacts']} events)")
+        marks.update({key: h[key] for key in ("floor_J", "threshold_J") if key in h})
+    for (key, value), ls in zip(marks.items(), (":", "--")):
+        ax.axvline(value, color="0.4", ls=ls, lw=1, label=key[:-2])
+    ax.set_xscale("log")
+    ax.set_yscale("symlog", linthresh=10)
+    ax.set_xlabel("impact energy (J)")
+    ax.set_ylabel("events per second and bin")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    plt.close(fig)
+    return buf.getvalue()
+
+
 def _plot(plt, result, name) -> bytes:
     import io
 
@@ -158,9 +202,15 @@ def write_html(result, directory) -> Path:
             fname = name.replace("/", "_") + ".png"
             (tmp / fname).write_bytes(png)
             figures.append((name, result.observables[name], fname, base64.b64encode(png).decode("ascii")))
+        spectrum_figures = []
+        for name, per in spectra(result).items():
+            png = _plot_spectrum(plt, per)
+            fname = f"spectrum_{name}.png"
+            (tmp / fname).write_bytes(png)
+            spectrum_figures.append((name, per, fname, base64.b64encode(png).decode("ascii")))
         data = result.to_dict()
         (tmp / "verify.json").write_text(json.dumps(data, indent=2))
-        html = render("verify.html.j2", r=data, figures=figures, verdicts=VERDICTS, roles=RUNG_ROLES,
+        html = render("verify.html.j2", r=data, figures=figures, spectra=spectrum_figures, verdicts=VERDICTS, roles=RUNG_ROLES,
                       savings=savings(result), significance=SIGNIFICANCE)
         (tmp / "index.html").write_text(html)
         if not target.exists():
