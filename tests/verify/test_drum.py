@@ -8,6 +8,7 @@ import pytest
 
 from demdt.errors import DemdtInputError
 from demdt.model.presets import get_preset
+from demdt.verify import impacts
 from demdt.verify.drum import (BLOW_UP_FACTOR, GRAVITY, LOG_FILE, DrumCase, parse_thermo, run_drum)
 
 
@@ -24,12 +25,19 @@ def test_script_has_the_documented_setup():
     text = case.script(2e-6, 0.1, 1e-3)
     lines = text.splitlines()
     for needed in ("units si", "atom_style granular", "boundary f f f", "hard_particles yes",
-                   "pair_style gran model hertz tangential history", "timestep 2e-06", "run 50000",
+                   "pair_style gran model hertz tangential history", "timestep 2e-06",
                    "fix integr all nve/sphere", "compute rke all erotate/sphere", "compute kt all ke",
                    "thermo 500", "thermo_modify lost ignore norm no", "fix avg all ave/time 1 500 500 "
                    "c_kt c_rke f_cad[5] c_xcm[1] c_xcm[3]"):
         assert needed in lines, needed
     assert "fix cad all mesh/surface/stress file drum.stl type 2 reference_point 0 0 0" in lines
+    # the run: 50 000 steps, the last sixth (a whole number of thermo intervals from its start) with the
+    # contact dumps every 4 steps (the impact sample interval 8.2 us over 2 us), computes before both runs
+    runs = [k for k, ln in enumerate(lines) if ln.startswith("run ")]
+    assert [lines[k] for k in runs] == ["run 41500", "run 8500"]
+    assert lines[runs[0] - 2].startswith("compute imp all pair/gran/local pos vel id delta")
+    assert lines[runs[0] + 1].startswith("dump impd_p all local 4 pairs.dump c_imp[1] ")
+    assert lines[runs[0] + 3].startswith("dump impd_w all local 4 walls.dump c_imw[1] ")
     assert sum(ln.startswith("create_atoms 1 single") for ln in lines) == 30
     m = get_preset("steel")
     assert f"fix m1 all property/global youngsModulus peratomtype {m.youngs_modulus:.12g} {m.youngs_modulus:.12g}" in lines
@@ -82,10 +90,10 @@ def test_bad_run_parameters(kwargs, parameter):
 
 
 class LogEngine:
-    """Stands in for LIGGGHTS: writes a drum log with the given rows."""
+    """Stands in for LIGGGHTS: writes a drum log with the given rows and (``dumps``) two empty contact dumps."""
 
-    def __init__(self, rows, returncode=0, stdout=""):
-        self.rows, self.returncode, self.stdout = rows, returncode, stdout
+    def __init__(self, rows, returncode=0, stdout="", dumps=True):
+        self.rows, self.returncode, self.stdout, self.dumps = rows, returncode, stdout, dumps
 
     def run_input(self, text, directory, *, timeout, np=1):
         with open(f"{directory}/{LOG_FILE}", "w") as fh:
@@ -93,6 +101,11 @@ class LogEngine:
             for row in self.rows:
                 fh.write(" ".join(str(v) for v in row) + "\n")
             fh.write("Loop time of 1.0 on 1 procs\n")
+        for name in (impacts.PAIR_DUMP, impacts.WALL_DUMP) if self.dumps else ():
+            with open(f"{directory}/{name}", "w") as fh:
+                for step in (900, 1000):
+                    fh.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ENTRIES\n0\nITEM: BOX BOUNDS ff ff ff\n"
+                             "0 1\n0 1\n0 1\nITEM: ENTRIES " + " ".join(f"c_imp[{k}]" for k in range(1, 17)) + "\n")
         return subprocess.CompletedProcess([], self.returncode, self.stdout, "")
 
 
@@ -117,6 +130,17 @@ def test_status_from_the_log(rows, status):
     assert (r.message == "") == (status == "ok")
     if status != "failed":
         assert len(r.time) == 11 and r.time[-1] == pytest.approx(0.01)
+
+
+def test_an_ok_run_without_contact_dumps_failed():
+    r = run_drum(DrumCase(n_balls=5), 1e-5, 0.01, sample_interval=1e-3, engine=LogEngine(_rows(5), dumps=False))
+    assert r.status == "failed" and r.message.startswith("the contact dumps: ")
+
+
+def test_an_ok_run_has_its_spectrum():
+    r = run_drum(DrumCase(n_balls=5), 1e-5, 0.01, sample_interval=1e-3, engine=LogEngine(_rows(5)))
+    assert r.status == "ok" and r.scalars["impact_rate"] == 0.0 and math.isnan(r.scalars["impact_energy"])
+    assert r.spectra["impacts"]["impacts"] == 0 and r.spectra["impacts"]["window_s"] == pytest.approx([9e-3, 1e-2])
 
 
 def test_energy_limit_is_the_documented_scale():

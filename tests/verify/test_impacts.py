@@ -242,3 +242,12 @@ def test_a_snapshot_cut_short_ends_the_list():
     whole = im.read_local_dump(pair_text)
     cut = im.read_local_dump(pair_text.rsplit("\n", 2)[0] + "\n")
     assert len(cut) == len(whole) - 1
+
+
+def test_a_bad_entry_is_named():
+    pair_text, _, _ = _synthetic()
+    lines = pair_text.splitlines()
+    k = next(i for i, ln in enumerate(lines) if ln.startswith("ITEM: ENTRIES")) + 1
+    lines[k] = lines[k].replace(lines[k].split()[3], "nan?", 1)
+    with pytest.raises(DemdtInputError, match="pairs.dump: entry 1"):
+        im.read_local_dump("\n".join(lines) + "\n", "pairs.dump")

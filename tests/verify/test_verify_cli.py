@@ -8,8 +8,11 @@ drum at demdt's step, twice it and half of it (the reference) for 0.6 s each. Wh
 * every run ends ``ok`` with all 60 balls (same initial state);
 * demdt's step holds: every observable agrees with the reference within 3 combined standard errors (exit 0);
 * twice demdt's step is clearly too large for the rotational kinetic energy: it is more than 10 % above the
-  reference. (Measured over four seeds: +17 % to +41 %, 1.7 to 3.9 sigma; demdt's step: -5 % to -16 %,
-  within 2.1 sigma. Not "beyond 3 sigma": in 0.6 s the window holds about two lifter periods.)
+  reference. (Measured over four seeds: +18 % to +68 %, 1.6 to 5.7 sigma; demdt's step: -5 % to +29 %,
+  within 3.2 sigma. Not "beyond 3 sigma": in 0.6 s the window holds about two lifter periods.)
+* the impact spectrum (the last 0.1 s, docs/verify.md): every run finds more than 500 impacts at the same
+  sample interval, its five observables are among those within 3 sigma at demdt's step, and the
+  histogram is in the JSON and the HTML.
 
 Bad inputs give one line on stderr, exit 2, no traceback and nothing written where ``--html`` points.
 """
@@ -41,8 +44,12 @@ def test_quick_drum_holds_and_twice_the_step_does_not(quick):
     assert [g["status"] for g in data["rungs"]] == ["ok", "ok", "ok", "not-run", "not-run"]
     assert all(rungs[r]["n_particles"] == 60 for r in ("demdt", "2x", "0.5x"))
     assert data["reference"] == "0.5x" and data["status"] == "holds"
-    for name in ("torque", "ke_trans", "ke_rot"):
+    for name in ("torque", "ke_trans", "ke_rot", "impact_rate", "impact_energy", "impact_e90", "impact_e99",
+                 "impact_fraction"):
         assert abs(rungs["demdt"]["observables"][name]["z"]) < 3.0, name
+    spectra = [rungs[r]["spectra"]["impacts"] for r in ("demdt", "2x", "0.5x")]
+    assert all(h["impacts"] > 500 for h in spectra)
+    assert len({round(h["sample_interval_s"], 12) for h in spectra}) == 1      # 7.986 us at all three
     assert rungs["2x"]["observables"]["ke_rot"]["relative_difference"] > 0.10
     # the torque opposes the drum's rotation at every step
     assert all(rungs[r]["observables"]["torque"]["mean"] < 0 for r in ("demdt", "2x", "0.5x"))
@@ -72,9 +79,11 @@ def test_quick_outputs(quick):
     for name in ("torque:", "ke_trans:", "ke_rot:"):
         assert any(ln.strip().startswith(name) for ln in lines), name
     assert any(ln.split()[:1] == ["rayleigh"] and "not-run" in ln for ln in lines)
-    assert sorted(p.name for p in html.iterdir()) == ["index.html", "ke_rot.png", "ke_trans.png", "torque.png",
-                                                       "verify.json"]
+    assert sorted(p.name for p in html.iterdir()) == [
+        "impact_e90.png", "impact_e99.png", "impact_energy.png", "impact_fraction.png", "impact_rate.png",
+        "index.html", "ke_rot.png", "ke_trans.png", "spectrum_impacts.png", "torque.png", "verify.json"]
     assert "Verdict: holds" in (html / "index.html").read_text()
+    assert "Spectrum: impacts" in (html / "index.html").read_text()
     assert [p.name for p in html.parent.iterdir()] == ["report"]     # no temporary directory left
 
 
@@ -90,7 +99,7 @@ def _script(tmp_path, body):
 @pytest.mark.parametrize("argv, message", [
     (["nosuch"], "valid cases are "),
     ([], "give a built-in case"),
-    (["drum", "--observable", "nope"], "drum has the observables torque, ke_trans, ke_rot"),
+    (["drum", "--observable", "nope"], "drum has the observables torque, ke_trans, ke_rot, impact_rate"),
     (["drum", "--jobs", "0"], "--jobs"),
     (["drum", "--np", "1.5"], "--np"),
     (["drum", "--time", "-1"], "--time"),

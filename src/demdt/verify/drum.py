@@ -44,6 +44,7 @@ import subprocess
 import tempfile
 import time
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
@@ -424,8 +425,7 @@ def run_drum(case: DrumCase, time_step: float, simulated_time: float, *, sample_
         wall = time.perf_counter() - t0
         log = os.path.join(tmp, LOG_FILE)
         data = parse_thermo(open(log).read() if os.path.exists(log) else proc.stdout)
-        dumps = [open(os.path.join(tmp, f)).read() if os.path.exists(os.path.join(tmp, f)) else ""
-                 for f in (impacts.PAIR_DUMP, impacts.WALL_DUMP)]
+        dumps = [Path(tmp, f).read_text() if Path(tmp, f).exists() else "" for f in (impacts.PAIR_DUMP, impacts.WALL_DUMP)]
     out = proc.stdout + proc.stderr
     if proc.returncode != 0 or "ERROR" in out:
         err = next((ln.strip() for ln in out.splitlines() if "ERROR" in ln), f"exit status {proc.returncode}")

@@ -88,7 +88,7 @@ def dump_lines(every: int) -> list[str]:
     out = []
     for name, compute, file in (("impd_p", PAIR_COMPUTE, PAIR_DUMP), ("impd_w", WALL_COMPUTE, WALL_DUMP)):
         cols = " ".join(f"c_{compute}[{k}]" for k in range(1, N_COLUMNS + 1))
-        out.append(f"dump {name} all local {int(every)} {file} {cols}")
+        out += [f"dump {name} all local {int(every)} {file} {cols}", f"dump_modify {name} flush no"]
     return out
 
 
@@ -96,9 +96,8 @@ def dump_lines(every: int) -> list[str]:
 def read_local_dump(text: str, source: str = "local dump") -> list[tuple[int, np.ndarray]]:
     """Every snapshot of a ``dump local`` of :data:`N_COLUMNS` columns: [(timestep, rows (n, 16))], in order.
     A snapshot cut short (the run stopped while writing) ends the list. Errors name ``source``."""
-    out = []
     lines = text.splitlines()
-    k, n = 0, len(lines)
+    k, n, heads, body = 0, len(lines), [], []
     while k < n:
         if lines[k] != "ITEM: TIMESTEP":
             raise DemdtInputError(f"{source}: line {k + 1}", lines[k][:40], "expected ITEM: TIMESTEP")
@@ -110,17 +109,32 @@ def read_local_dump(text: str, source: str = "local dump") -> list[tuple[int, np
         if not head.startswith("ITEM: ENTRIES") or len(head.split()) - 2 != N_COLUMNS:
             raise DemdtInputError(f"{source}: line {k + 9}", head[:40],
                                   f"expected ITEM: ENTRIES with {N_COLUMNS} columns ({' '.join(LOCAL_KEYWORDS)})")
-        body = lines[k + 9:k + 9 + count]
-        if len(body) < count:
+        if k + 9 + count > n:
             break
-        try:
-            rows = np.array(" ".join(body).split(), dtype=float).reshape(count, N_COLUMNS)
-        except ValueError:
-            raise DemdtInputError(f"{source}: line {k + 10}", "entries", f"expected {count} rows of "
-                                  f"{N_COLUMNS} numbers") from None
-        out.append((step, rows))
+        heads.append((step, count))
+        body += lines[k + 9:k + 9 + count]
         k += 9 + count
+    try:
+        values = np.array(" ".join(body).split(), dtype=float)
+    except ValueError:
+        values = None
+    if values is None or len(values) != N_COLUMNS * len(body):
+        bad = next(i for i, ln in enumerate(body) if not _numbers(ln))
+        raise DemdtInputError(f"{source}: entry {bad + 1}", body[bad][:40], f"expected {N_COLUMNS} numbers")
+    rows = values.reshape(len(body), N_COLUMNS)
+    out, start = [], 0
+    for step, count in heads:
+        out.append((step, rows[start:start + count]))
+        start += count
     return out
+
+
+def _numbers(line: str) -> bool:
+    """Whether ``line`` holds :data:`N_COLUMNS` numbers."""
+    try:
+        return len([float(w) for w in line.split()]) == N_COLUMNS
+    except ValueError:
+        return False
 
 
 # ----------------------------------------------------------------------------- the onset speed
