@@ -169,14 +169,14 @@ def test_statistics_of_a_hand_list():
     e = np.array([1e-6, 2e-6, 3e-6, 4e-6, 1e-3, 5e-9])
     found = im.Impacts(time=np.linspace(0.01, 0.19, 6), energy=e, wall=np.zeros(6, dtype=bool), window=(0.0, 0.2),
                        sample_interval=1e-5, samples=20001)
-    value, err = im.spectrum_statistics(found, 2.5e-6, floor=1e-8, blocks=4, resamples=200)
+    value, err, plateau = im.spectrum_statistics(found, 2.5e-6, floor=1e-8, blocks=8, resamples=200)
     kept = e[e > 1e-8]
     assert value["impact_rate"] == pytest.approx(5 / 0.2)
     assert value["impact_energy"] == pytest.approx(kept.mean())
     assert value["impact_e90"] == pytest.approx(np.percentile(kept, 90))
     assert value["impact_e99"] == pytest.approx(np.percentile(kept, 99))
     assert value["impact_fraction"] == pytest.approx(3 / 5)
-    assert set(err) == set(im.SPECTRUM_OBSERVABLES) and all(s > 0 for s in err.values())
+    assert set(err) == set(im.SPECTRUM_OBSERVABLES) == set(plateau) and all(s > 0 for s in err.values())
 
 
 def test_block_bootstrap_matches_sigma_over_root_n_for_independent_events():
@@ -227,6 +227,8 @@ def test_bad_inputs_name_the_parameter():
         im.read_local_dump("garbage\n", "pairs.dump")
     with pytest.raises(DemdtInputError, match="edges"):
         im.histogram(im.find_impacts(snaps, snaps, DT, *_laws()), [1.0])
+    with pytest.raises(DemdtInputError, match="blocks"):
+        im.spectrum_statistics(im.find_impacts(snaps, snaps, DT, *_laws()), 1.0, blocks=4)
     with pytest.raises(DemdtInputError, match="threshold"):
         im.spectrum_statistics(im.find_impacts(snaps, snaps, DT, *_laws()), -1.0)
     with pytest.raises(DemdtInputError, match="blocks"):

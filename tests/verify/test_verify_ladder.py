@@ -219,3 +219,14 @@ def test_spectra_reach_the_table_json_and_html(rec, patched, tmp_path):
     assert "spectrum_impacts.png" in {p.name for p in out.iterdir()}
     html = (out / "index.html").read_text()
     assert "Spectrum: impacts" in html and html.count("data:image/png;base64,") == 3
+
+
+def test_a_scalar_without_plateau_is_marked(rec, patched):
+    ladder = build_ladder(Synthetic(rec), quick=True)
+    run = lambda role, value, plateau: CaseRun(ladder.rungs[0].time_step, "ok", "", 10, 1.0,
+                                               scalars={"s": value}, scalar_stderr={"s": 0.1},
+                                               scalar_plateau={} if plateau is None else {"s": plateau})
+    out = ladder_module.compare({"demdt": run("demdt", 1.5, False), "0.5x": run("0.5x", 1.0, None)}, ladder, ["s"])
+    (mine,), (ref,) = out["demdt"], out["0.5x"]
+    assert mine.plateau is False and ref.plateau is True
+    assert mine.z == pytest.approx(0.5 / math.hypot(0.1, 0.1)) and mine.relative_difference == pytest.approx(0.5)

@@ -38,7 +38,8 @@ class CaseRun:
     wall_time_s : the run's wall-clock time, s (NaN when it did not start).
     time : s, one entry per sample; series : observable -> per-sample values (same length as ``time``);
     scalars : observables that are one number per run; scalar_stderr : the standard error of a scalar
-    where the case can estimate one (e.g. from a fit), else absent; spectra : name -> a JSON-able
+    where the case can estimate one (e.g. from a fit), else absent; scalar_plateau : False for a scalar
+    whose standard error is a lower bound (it still grows with the block length), absent otherwise; spectra : name -> a JSON-able
     histogram of per-event output (the drum's impact energies: :func:`demdt.verify.impacts.histogram`),
     shown in the report, not compared.
     """
@@ -52,6 +53,7 @@ class CaseRun:
     series: dict = field(default_factory=dict)
     scalars: dict = field(default_factory=dict)
     scalar_stderr: dict = field(default_factory=dict)
+    scalar_plateau: dict = field(default_factory=dict)
     spectra: dict = field(default_factory=dict)
 
     def __post_init__(self):

@@ -456,16 +456,17 @@ def run_drum(case: DrumCase, time_step: float, simulated_time: float, *, sample_
 
 def spectrum_run(case: DrumCase, run: CaseRun, pair_dump: str, wall_dump: str) -> CaseRun:
     """``run`` with the impact spectrum of the text of its two contact dumps (:mod:`demdt.verify.impacts`):
-    the scalars and standard errors of :func:`~demdt.verify.impacts.spectrum_statistics` (impacts above
+    the scalars, standard errors and plateaus of :func:`~demdt.verify.impacts.spectrum_statistics` (impacts above
     :data:`IMPACT_FLOOR` x the threshold) and ``spectra["impacts"]``, the histogram of every impact
     (:meth:`DrumCase.impact_edges`) with the analysis time ``analysis_s``."""
     t0 = time.perf_counter()
     found = impacts.find_impacts(impacts.read_local_dump(pair_dump, impacts.PAIR_DUMP),
                                  impacts.read_local_dump(wall_dump, impacts.WALL_DUMP), run.time_step,
                                  *case.impact_laws())
-    value, err = impacts.spectrum_statistics(found, case.impact_threshold, floor=IMPACT_FLOOR * case.impact_threshold)
+    value, err, plateau = impacts.spectrum_statistics(found, case.impact_threshold,
+                                                      floor=IMPACT_FLOOR * case.impact_threshold)
     hist = impacts.histogram(found, case.impact_edges())
     hist.update(threshold_J=case.impact_threshold, floor_J=IMPACT_FLOOR * case.impact_threshold,
                 analysis_s=time.perf_counter() - t0)
     return replace(run, scalars={**run.scalars, **value}, scalar_stderr={**run.scalar_stderr, **err},
-                   spectra={**run.spectra, "impacts": hist})
+                   scalar_plateau={**run.scalar_plateau, **plateau}, spectra={**run.spectra, "impacts": hist})

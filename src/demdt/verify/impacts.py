@@ -44,7 +44,7 @@ energy) still by 11 % on average at tau_s = 0.4 t_c and e = 0.8 (the dashpot's e
 
 Statistics (:func:`spectrum_statistics`): the impact rate, the mean energy, the upper percentiles E90 and
 E99, and the fraction of impacts above a threshold, each with a standard error from a bootstrap over time
-blocks of the window (:func:`demdt.verify.stats.block_bootstrap`).
+blocks of the window (:func:`demdt.verify.stats.block_bootstrap`) and whether it reached a plateau.
 """
 
 from __future__ import annotations
@@ -300,24 +300,38 @@ def _statistics(energy: np.ndarray, duration: float, threshold: float) -> np.nda
 
 
 def spectrum_statistics(impacts: Impacts, threshold: float, *, floor: float = 0.0, blocks: int = BLOCKS,
-                        resamples: int = RESAMPLES, seed: int = 0) -> tuple[dict, dict]:
-    """({name: value}, {name: standard error}) of :data:`SPECTRUM_OBSERVABLES` over the impacts above
-    ``floor`` (J); ``threshold`` (J) for ``impact_fraction``. The standard errors: a bootstrap over
-    ``blocks`` equal time blocks of the window (:func:`demdt.verify.stats.block_bootstrap`)."""
+                        resamples: int = RESAMPLES, seed: int = 0) -> tuple[dict, dict, dict]:
+    """({name: value}, {name: standard error}, {name: plateau}) of :data:`SPECTRUM_OBSERVABLES` over the
+    impacts above ``floor`` (J); ``threshold`` (J) for ``impact_fraction``.
+
+    The standard errors: a bootstrap over ``blocks`` equal time blocks of the window
+    (:func:`demdt.verify.stats.block_bootstrap`). ``plateau``: whether the error with half as many blocks,
+    each twice as long, is no larger than it plus its own uncertainty, 1/sqrt(2 (blocks/2 - 1)) of it (the
+    standard error of a standard deviation from blocks/2 values); if not, the error still grows with the
+    block length, the blocks are shorter than the correlation time and the error is a lower bound."""
     thr = check_real("threshold", threshold, low=0.0)
     low = check_real("floor", floor, low=0.0, low_open=False)
+    if isinstance(blocks, bool) or not isinstance(blocks, int) or blocks < 8:
+        raise DemdtInputError("blocks", blocks, "expected an integer >= 8 (the plateau check halves it)")
     keep = impacts.energy > low
     e, t = impacts.energy[keep], impacts.time[keep]
     t0, t1 = impacts.window
-    edges = np.linspace(t0, t1, blocks + 1)
-    which = np.clip(np.searchsorted(edges, t, side="left") - 1, 0, blocks - 1)
-    parts = [e[which == b] for b in range(blocks)]
     duration = impacts.duration
+
+    def errors(n_blocks):
+        edges = np.linspace(t0, t1, n_blocks + 1)
+        which = np.clip(np.searchsorted(edges, t, side="left") - 1, 0, n_blocks - 1)
+        return block_bootstrap([e[which == b] for b in range(n_blocks)],
+                               lambda chosen: _statistics(np.concatenate(chosen), duration, thr),
+                               resamples=resamples, seed=seed)
+
     value = _statistics(e, duration, thr)
-    err = block_bootstrap(parts, lambda chosen: _statistics(np.concatenate(chosen), duration, thr),
-                          resamples=resamples, seed=seed)
+    err, longer = errors(blocks), errors(blocks // 2)
+    with np.errstate(invalid="ignore"):
+        plateau = longer <= err * (1.0 + 1.0 / math.sqrt(2.0 * (blocks // 2 - 1)))
     names = tuple(SPECTRUM_OBSERVABLES)
-    return dict(zip(names, map(float, value))), dict(zip(names, map(float, err)))
+    return (dict(zip(names, map(float, value))), dict(zip(names, map(float, err))),
+            dict(zip(names, map(bool, plateau))))
 
 
 def histogram(impacts: Impacts, edges) -> dict:

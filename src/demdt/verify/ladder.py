@@ -162,10 +162,11 @@ class Observed:
 
 
 def observe(run: CaseRun, name: str, startup_fraction: float = DEFAULT_STARTUP_FRACTION) -> BlockStats | tuple:
-    """The statistic of observable ``name`` in ``run``: a BlockStats for a series, (value, stderr) for a scalar."""
+    """The statistic of observable ``name`` in ``run``: a BlockStats for a series, (value, stderr, plateau) for a
+    scalar (``plateau`` from ``run.scalar_plateau``, True where absent)."""
     if name in run.series:
         return block_average(run.series[name], run.time, startup_fraction=startup_fraction)
-    return float(run.scalars[name]), float(run.scalar_stderr.get(name, math.nan))
+    return float(run.scalars[name]), float(run.scalar_stderr.get(name, math.nan)), bool(run.scalar_plateau.get(name, True))
 
 
 def compare(runs: dict, ladder: Ladder, observables, startup_fraction: float = DEFAULT_STARTUP_FRACTION) -> dict:
@@ -177,7 +178,7 @@ def compare(runs: dict, ladder: Ladder, observables, startup_fraction: float = D
     for role, per in stats.items():
         rows = []
         for name, s in per.items():
-            mean, err, plateau = (s.mean, s.stderr, s.plateau) if isinstance(s, BlockStats) else (s[0], s[1], True)
+            mean, err, plateau = (s.mean, s.stderr, s.plateau) if isinstance(s, BlockStats) else s
             z = rel = math.nan
             if ref is not None and role != ladder.reference.role:
                 r = ref[name]
