@@ -31,13 +31,15 @@ def test_script_has_the_documented_setup():
                    "c_kt c_rke f_cad[5] c_xcm[1] c_xcm[3]"):
         assert needed in lines, needed
     assert "fix cad all mesh/surface/stress file drum.stl type 2 reference_point 0 0 0" in lines
-    # the run: 50 000 steps, the last sixth (a whole number of thermo intervals from its start) with the
-    # contact dumps every 4 steps (the impact sample interval 8.2 us over 2 us), computes before both runs
-    runs = [k for k, ln in enumerate(lines) if ln.startswith("run ")]
-    assert [lines[k] for k in runs] == ["run 41500", "run 8500"]
-    assert lines[runs[0] - 2].startswith("compute imp all pair/gran/local pos vel id delta")
-    assert lines[runs[0] + 1].startswith("dump impd_p all local 4 pairs.dump c_imp[1] ")
-    assert lines[runs[0] + 3].startswith("dump impd_w all local 4 walls.dump c_imw[1] ")
+    # one run of 50 000 steps; the contacts dumped every 4 steps (the impact sample interval 8.2 us over
+    # 2 us) over its last sixth (from a multiple of the thermo interval): no second run
+    assert [ln for ln in lines if ln.startswith("run ")] == ["run 50000"]
+    k = lines.index("variable impact_next equal 41500+(step>=41500)*(step+4-41500)")
+    assert lines[k - 2:k] == ["compute imp all pair/gran/local pos vel id delta",
+                              "compute imw all wall/gran/local pos vel id delta"]
+    assert lines[k + 1].startswith("dump impd_p all local 4 pairs.dump c_imp[1] ")
+    assert lines[k + 2] == "dump_modify impd_p every v_impact_next flush no"
+    assert lines[k + 3].startswith("dump impd_w all local 4 walls.dump c_imw[1] ")
     assert sum(ln.startswith("create_atoms 1 single") for ln in lines) == 30
     m = get_preset("steel")
     assert f"fix m1 all property/global youngsModulus peratomtype {m.youngs_modulus:.12g} {m.youngs_modulus:.12g}" in lines

@@ -4,7 +4,7 @@ What is asserted, beyond "it ran" (the comparison between steps is ``demdt verif
 tests/verify/test_verify_cli.py):
 * the run ends "ok" with all 60 balls at every sample;
 * scripts for two steps differ only in the timestep, averaging, thermo, run and contact-dump lines (same
-  initial state);
+  initial state; the dump's step counts);
 * the balls' torque on the drum about +y opposes the drum's positive rotation (mean + 3 stderr < 0), and the
   charge is lifted on the -x side (<x_cm> < 0);
 * the steady-state angular-momentum balance of the charge: the mean torque equals M g <x_cm> (the
@@ -42,7 +42,7 @@ def test_runs_stable_with_every_ball(run):
     assert np.all(np.isfinite(r.series["torque"])) and np.any(r.series["torque"] != 0.0)
     a, b = (case.script(dt, SIMULATED, SIMULATED / 400).splitlines() for dt in (2.5e-6, 5e-6))
     differ = [(x, y) for x, y in zip(a, b) if x != y]
-    assert [x.split()[0] for x, _ in differ] == ["timestep", "fix", "thermo", "run", "dump", "dump", "run"]
+    assert [x.split()[0] for x, _ in differ] == ["timestep", "fix", "thermo", "variable", "dump", "dump", "run"]
 
 
 @pytest.mark.slow

@@ -4,7 +4,7 @@ Six pairs of the drum's steel balls (r = 4 mm, e = 0.8) approach head-on at 2 m/
 speed is 2.24 m/s), and six balls fall at 1.2 m/s onto a floor (a mesh) that rises at 0.8 m/s (2 m/s
 relative: the wall's own velocity must be subtracted). No gravity. The gaps are set so that the onsets
 fall at six phases of the sample interval, and the contacts are dumped with the drum's interval (the
-contact time / 2.5: 8 us) by the drum's own commands (:func:`demdt.verify.impacts.dump_lines`). At demdt's
+contact time / 2.5: 8 us) by the drum's own commands (:func:`demdt.verify.impacts.sampling_lines`). At demdt's
 step for the drum (3.993 us, two steps a sample) and at twice it (7.986 us, every step):
 
 * the dump's columns are where the module says (ids, the mesh's velocity at the contact point);
@@ -51,7 +51,7 @@ def _script(case, dt, every):
         a = 3 * k + 1
         lines += [f"set atom {a} vx {0.5 * SPEED}", f"set atom {a + 1} vx {-0.5 * SPEED}", f"set atom {a + 2} vz -1.2"]
     lines += ["fix integr all nve/sphere", f"fix lift all move/mesh mesh floor linear 0 0 {WALL_SPEED}",
-              *im.compute_lines(), *im.dump_lines(every), f"run {round(200e-6 / dt)}"]
+              *im.sampling_lines(every), f"run {round(200e-6 / dt)}"]
     return "\n".join(lines) + "\n"
 
 

@@ -29,8 +29,8 @@ Set-up (written from the LIGGGHTS manual, not taken from any example script):
   mostly noise), ``compute ke`` (translational KE), ``compute erotate/sphere`` (rotational KE), the mesh
   torque about y (``f_cad[5]``, the torque the balls exert on the drum, N m) and the charge's centre of
   mass (``compute com``); ``thermo_modify lost ignore norm no``; written to ``drum.log``.
-* The impact-energy spectrum (:mod:`demdt.verify.impacts`): over the last ``impact_window`` of the run
-  (a second ``run``), ``dump local`` of ``compute pair/gran/local`` and ``wall/gran/local`` every
+* The impact-energy spectrum (:mod:`demdt.verify.impacts`): over the last ``impact_window`` of the run,
+  ``dump local`` of ``compute pair/gran/local`` and ``wall/gran/local`` every
   :attr:`DrumCase.impact_sample_interval` (the shortest contact time / :data:`SAMPLES_PER_CONTACT`, the
   same simulated interval at every step); the impacts found there give the scalar observables of
   :data:`demdt.verify.impacts.SPECTRUM_OBSERVABLES` and the histogram ``spectra["impacts"]``.
@@ -339,10 +339,8 @@ class DrumCase:
             "thermo_style custom " + " ".join(_KEYWORDS),
             "thermo_modify lost ignore norm no",
             f"thermo {every}",
-            *impacts.compute_lines(),
-            f"run {steps - window}",
-            *impacts.dump_lines(impact_every),
-            f"run {window}",
+            *impacts.sampling_lines(impact_every, steps - window),
+            f"run {steps}",
         ]
         return "\n".join(lines) + "\n"
 
@@ -350,6 +348,7 @@ class DrumCase:
         """(the spectrum window's steps, from a multiple of the thermo interval to the end; its dump
         interval, steps)."""
         window = steps - min(steps // every, round((1 - self.impact_window) * steps / every)) * every
+        window = max(window, 1)
         impact_every = max(1, round(self.impact_sample_interval / time_step))
         if window // impact_every > MAX_IMPACT_SAMPLES:
             raise DemdtInputError("impact_window", self.impact_window,
@@ -372,8 +371,7 @@ def _steps(time_step: float, simulated_time: float, sample_interval: float) -> t
 
 def parse_thermo(text: str) -> np.ndarray:
     """The thermo rows ``(n, 7)`` of a drum log (step, atoms, then the interval means of KE_trans, KE_rot,
-    torque, x_cm, z_cm); nan and inf are kept as floats. The row a second ``run`` repeats at its start
-    is kept once."""
+    torque, x_cm, z_cm); nan and inf are kept as floats."""
     rows, inside = [], False
     for line in text.splitlines():
         words = line.split()
@@ -385,12 +383,9 @@ def parse_thermo(text: str) -> np.ndarray:
                 inside = False
                 continue
             try:
-                row = [float(w) for w in words]
+                rows.append([float(w) for w in words])
             except ValueError:
                 inside = False
-                continue
-            if not rows or row[0] != rows[-1][0]:
-                rows.append(row)
     return np.array(rows, dtype=float).reshape(-1, _N_COLUMNS)
 
 

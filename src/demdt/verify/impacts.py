@@ -2,7 +2,7 @@
 
 What is sampled. ``compute pair/gran/local`` and ``compute wall/gran/local`` with the keywords
 ``pos vel id delta`` (:data:`LOCAL_KEYWORDS`), written by ``dump local`` every ``k`` steps during a window
-at the end of the run (:func:`compute_lines`, :func:`dump_lines`). What LIGGGHTS 3.8.0 writes (checked
+at the end of the run (:func:`sampling_lines`). What LIGGGHTS 3.8.0 writes (checked
 by running it, tests/verify/test_impacts_liggghts.py), 16 columns per contact:
 
 * ball–ball: x_i (3), x_j (3), v_i (3), v_j (3), id_i, id_j, a periodic flag, overlap delta (m);
@@ -67,6 +67,7 @@ N_COLUMNS = sum(LOCAL_KEYWORD_WIDTHS[k] for k in LOCAL_KEYWORDS)
 _POS, _VEL, _ID, _DELTA = 0, 6, 12, 15
 PAIR_COMPUTE, WALL_COMPUTE = "imp", "imw"
 PAIR_DUMP, WALL_DUMP = "pairs.dump", "walls.dump"
+NEXT_DUMP = "impact_next"
 WALL_SAME_CONTACT_DEGREES = 30.0
 """Two wall contacts of one ball whose normals are closer than this are the same contact (see the module doc)."""
 PERCENTILES = (90.0, 99.0)
@@ -77,18 +78,19 @@ RESAMPLES = 1000
 
 
 # ----------------------------------------------------------------------------- the script's lines
-def compute_lines() -> list[str]:
-    """The two local computes (LIGGGHTS wants them before the first ``run``; they cost nothing until dumped)."""
+def sampling_lines(every: int, start: int = 0) -> list[str]:
+    """The two local computes and their ``dump local`` into :data:`PAIR_DUMP` and :data:`WALL_DUMP`, every
+    ``every`` steps from step ``start`` on, within the one ``run`` that follows: ``dump_modify every`` an
+    equal-style variable giving the next dump's step (start + (step >= start) (step + every - start)), so
+    the run need not be split (a second ``run`` rebuilds the neighbour lists, which changes the order of the
+    force sums and so, the dynamics being chaotic, the trajectory). The computes cost nothing between dumps."""
+    every, start = int(every), int(start)
     kw = " ".join(LOCAL_KEYWORDS)
-    return [f"compute {PAIR_COMPUTE} all pair/gran/local {kw}", f"compute {WALL_COMPUTE} all wall/gran/local {kw}"]
-
-
-def dump_lines(every: int) -> list[str]:
-    """``dump local`` of both computes every ``every`` steps, into :data:`PAIR_DUMP` and :data:`WALL_DUMP`."""
-    out = []
+    out = [f"compute {PAIR_COMPUTE} all pair/gran/local {kw}", f"compute {WALL_COMPUTE} all wall/gran/local {kw}",
+           f"variable {NEXT_DUMP} equal {start}+(step>={start})*(step+{every}-{start})"]
     for name, compute, file in (("impd_p", PAIR_COMPUTE, PAIR_DUMP), ("impd_w", WALL_COMPUTE, WALL_DUMP)):
         cols = " ".join(f"c_{compute}[{k}]" for k in range(1, N_COLUMNS + 1))
-        out += [f"dump {name} all local {int(every)} {file} {cols}", f"dump_modify {name} flush no"]
+        out += [f"dump {name} all local {every} {file} {cols}", f"dump_modify {name} every v_{NEXT_DUMP} flush no"]
     return out
 
 
