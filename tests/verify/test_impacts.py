@@ -176,7 +176,12 @@ def test_statistics_of_a_hand_list():
     assert value["impact_e90"] == pytest.approx(np.percentile(kept, 90))
     assert value["impact_e99"] == pytest.approx(np.percentile(kept, 99))
     assert value["impact_fraction"] == pytest.approx(3 / 5)
-    assert set(err) == set(im.SPECTRUM_OBSERVABLES) == set(plateau) and all(s > 0 for s in err.values())
+    assert set(err) == set(im.SPECTRUM_OBSERVABLES) == set(plateau)
+    assert all(math.isnan(s) for s in err.values()) and not any(plateau.values())     # 5 < MIN_IMPACTS
+    many = im.Impacts(time=np.linspace(0.001, 0.199, 2000), energy=np.tile(e, 2000 // 6 + 1)[:2000],
+                      wall=np.zeros(2000, dtype=bool), window=(0.0, 0.2), sample_interval=1e-5, samples=20001)
+    value, err, plateau = im.spectrum_statistics(many, 2.5e-6, floor=1e-8, blocks=8, resamples=200)
+    assert all(s > 0 for s in err.values())
 
 
 def test_block_bootstrap_matches_sigma_over_root_n_for_independent_events():

@@ -75,6 +75,9 @@ BLOCKS = 20
 """Time blocks of the bootstrap."""
 RESAMPLES = 1000
 """Bootstrap replicates."""
+MIN_IMPACTS = 200
+"""Fewer impacts (above the floor) than this in a window give no standard errors (NaN: compared in per cent
+only): ten a block on average, and E99 needs a hundred."""
 
 
 # ----------------------------------------------------------------------------- the script's lines
@@ -310,7 +313,8 @@ def spectrum_statistics(impacts: Impacts, threshold: float, *, floor: float = 0.
     (:func:`demdt.verify.stats.block_bootstrap`). ``plateau``: whether the error with half as many blocks,
     each twice as long, is no larger than it plus its own uncertainty, 1/sqrt(2 (blocks/2 - 1)) of it (the
     standard error of a standard deviation from blocks/2 values); if not, the error still grows with the
-    block length, the blocks are shorter than the correlation time and the error is a lower bound."""
+    block length, the blocks are shorter than the correlation time and the error is a lower bound. Below
+    :data:`MIN_IMPACTS` impacts the errors are NaN and ``plateau`` False."""
     thr = check_real("threshold", threshold, low=0.0)
     low = check_real("floor", floor, low=0.0, low_open=False)
     if isinstance(blocks, bool) or not isinstance(blocks, int) or blocks < 8:
@@ -328,10 +332,12 @@ def spectrum_statistics(impacts: Impacts, threshold: float, *, floor: float = 0.
                                resamples=resamples, seed=seed)
 
     value = _statistics(e, duration, thr)
+    names = tuple(SPECTRUM_OBSERVABLES)
+    if len(e) < MIN_IMPACTS:
+        return (dict(zip(names, map(float, value))), dict.fromkeys(names, math.nan), dict.fromkeys(names, False))
     err, longer = errors(blocks), errors(blocks // 2)
     with np.errstate(invalid="ignore"):
         plateau = longer <= err * (1.0 + 1.0 / math.sqrt(2.0 * (blocks // 2 - 1)))
-    names = tuple(SPECTRUM_OBSERVABLES)
     return (dict(zip(names, map(float, value))), dict(zip(names, map(float, err))),
             dict(zip(names, map(bool, plateau))))
 
