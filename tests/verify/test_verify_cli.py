@@ -8,8 +8,8 @@ drum at demdt's step, twice it and half of it (the reference) for 0.6 s each. Wh
 * every run ends ``ok`` with all 60 balls (same initial state);
 * demdt's step holds: every observable agrees with the reference within 3 combined standard errors (exit 0);
 * twice demdt's step is clearly too large for the rotational kinetic energy: it is more than 10 % above the
-  reference. (Measured over four seeds: +18 % to +68 %, 1.6 to 5.7 sigma; demdt's step: -5 % to +29 %,
-  within 3.2 sigma. Not "beyond 3 sigma": in 0.6 s the window holds about two lifter periods.)
+  reference. (Measured over four seeds: +17 % to +41 %, 1.7 to 3.9 sigma; demdt's step: -5 % to -16 %,
+  within 2.1 sigma. Not "beyond 3 sigma": in 0.6 s the window holds about two lifter periods.)
 * the impact spectrum (the last 0.1 s, docs/verify.md): every run finds more than 500 impacts at the same
   sample interval, its five observables are among those within 3 sigma at demdt's step, and the
   histogram is in the JSON and the HTML.
