@@ -5,7 +5,8 @@
   and, at dt = t_c/4000, against the continuous Hertz contact (DOP853, rtol 1e-12) within 1e-3 (the
   kinetic-plus-elastic shortcut is > 8 % off there);
 * ``find_impacts`` on a synthetic dump (LIGGGHTS' 16-column layout) with known onsets: a new pair, an
-  enduring one, a pair present before the window, a pair that separates and touches again; a ball rolling
+  enduring one, a pair present before the window, a pair that separates and touches again, a pair listed
+  twice in one sample (one impact); a ball rolling
   over a facet edge (no new contact), the same ball hitting a lifter face (a new one), two facets touched
   at once (one impact), a moving wall (its velocity subtracted);
 * the statistics of a hand list, the block bootstrap against sigma/sqrt(n) for independent events, the
@@ -143,6 +144,8 @@ def _synthetic():
         p, q = [enduring], []
         if k in (3, 4, 5, 8):                        # onset before sample 3; apart at 6, 7; again at 8
             p.append(pair(d, w) if k in (3, 8) else pair(2e-6, 0.1))
+        if k == 3:                                   # listed twice (two MPI processes): one impact
+            p.append(pair(d, w))
         if k >= 2:
             q.append(shell(10 if k < 4 else 11, down if k < 4 else tilt, dw if k == 2 else 1e-6, ww if k == 2 else 0.0))
         if k == 2:                                   # the neighbouring facet, 3 degrees off: the same contact

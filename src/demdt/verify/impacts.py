@@ -33,8 +33,8 @@ contact force acted. The impact energy is E = 1/2 m* v0^2 (ball–wall: m* = m o
 velocity subtracted).
 
 Bias. The backward run is the engine's step inverted, so for an isolated head-on contact it returns the
-approach speed to the dump's precision (6 digits; tests: 1e-5 at demdt's step, twice and half it, in
-LIGGGHTS), at any step and any sample phase: the estimator itself does not depend on dt. What it leaves
+approach speed to the dump's precision (6 digits; in LIGGGHTS within 1e-4 at demdt's step and twice it,
+measured 8e-6 and 1.4e-6), at any step and any sample phase: the estimator itself does not depend on dt. What it leaves
 out: (i) other forces on the two bodies between onset and sample (gravity, g tau_s ~ 1e-4 m/s; the other
 contacts of a ball in the bed); (ii) a pair that separates and touches again within one interval is one
 impact; (iii) the normal law alone is inverted: friction and rolling do not enter it (LIGGGHTS' normal
@@ -223,10 +223,13 @@ class Impacts:
 
 
 def _pair_new(prev: np.ndarray, rows: np.ndarray):
-    """(this sample's pair keys, which rows are new): a key is min(id) * 2^32 + max(id)."""
+    """(this sample's pair keys, which rows are new): a key is min(id) * 2^32 + max(id); a pair listed twice
+    in one sample (a pair across two MPI processes with ``newton off``) is new once."""
     ids = rows[:, _ID:_ID + 2].astype(np.int64)
     keys = ids.min(axis=1) * (1 << 32) + ids.max(axis=1)
-    return keys, ~np.isin(keys, prev)
+    first = np.zeros(len(keys), dtype=bool)
+    first[np.unique(keys, return_index=True)[1]] = True
+    return keys, first & ~np.isin(keys, prev)
 
 
 def _wall_new(prev: tuple, rows: np.ndarray, cos_same: float):
