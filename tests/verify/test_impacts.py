@@ -6,9 +6,9 @@
   kinetic-plus-elastic shortcut is > 8 % off there);
 * ``find_impacts`` on a synthetic dump (LIGGGHTS' 16-column layout) with known onsets: a new pair, an
   enduring one, a pair present before the window, a pair that separates and touches again, a pair listed
-  twice in one sample (one impact); a ball rolling
-  over a facet edge (no new contact), the same ball hitting a lifter face (a new one), two facets touched
-  at once (one impact), a moving wall (its velocity subtracted);
+  twice in one sample (one impact); a ball rolling over a facet edge (no new contact), the same ball
+  hitting a lifter face (a new one), two facets touched at once (one impact), a moving wall (its
+  velocity subtracted);
 * the statistics of a hand list, the block bootstrap against sigma/sqrt(n) for independent events, the
   histogram, and bad inputs (the parameter named).
 """
