@@ -14,12 +14,10 @@ step for the drum (3.993 us, two steps a sample) and at twice it (7.986 us, ever
   the engine's own step inverted. The first sample's 1/2 m* w^2 alone is more than 10 % low for some.
 """
 
-import math
 
 import numpy as np
 import pytest
 
-from demdt.model.presets import get_preset
 from demdt.verify import impacts as im
 from demdt.verify.drum import DrumCase
 from demdt.verify.granular import material_lines, triangle_mesh
