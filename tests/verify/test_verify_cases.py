@@ -12,7 +12,9 @@ def test_drum_is_registered_with_the_contract():
     assert "drum" in cases.case_names()
     assert cases.case_class("drum") is DrumCase
     case = cases.get_case("drum", n_balls=10)
-    assert case.n_particles == 10 and set(case.observables) == {"torque", "ke_trans", "ke_rot"}
+    assert case.n_particles == 10 and set(case.observables) == {"torque", "ke_trans", "ke_rot", "impact_rate",
+                                                               "impact_energy", "impact_e90", "impact_e99",
+                                                               "impact_fraction"}
     lo, hi = case.speed_range()
     assert lo == pytest.approx(hi / 10) and 0 < case.default_time(True) < case.default_time(False)
     (ball_ball, ball_wall) = case.contacts().contacts
