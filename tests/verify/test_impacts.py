@@ -24,7 +24,7 @@ from demdt.laws.hertz import SQRT5
 from demdt.model.pair import Pair
 from demdt.model.presets import get_preset
 from demdt.verify import impacts as im
-from demdt.verify.drum import DrumCase
+from demdt.verify.drum import MAX_IMPACT_SAMPLES, DrumCase
 from demdt.verify.stats import block_bootstrap
 
 STEEL = get_preset("steel")
@@ -217,6 +217,10 @@ def test_drum_sample_interval_is_the_same_simulated_time_at_every_step():
         window, every = case._impact_steps(dt, round(0.6 / dt), round(0.0015 / dt))
         assert every * dt == pytest.approx(7.986e-6, rel=1e-3)
         assert window * dt == pytest.approx(0.1, rel=0.02)
+    # a long run samples its last MAX_IMPACT_SAMPLES intervals only (from a multiple of the thermo interval)
+    steps, thermo = round(20.0 / 4e-6), round(0.05 / 4e-6)
+    window, every = case._impact_steps(4e-6, steps, thermo)
+    assert (steps - window) % thermo == 0 and MAX_IMPACT_SAMPLES * every - thermo < window <= MAX_IMPACT_SAMPLES * every
 
 
 # ----------------------------------------------------------------------------- bad inputs
@@ -245,6 +249,9 @@ def test_bad_inputs_name_the_parameter():
         block_bootstrap([np.zeros(3), np.zeros(3)], np.mean, resamples=1)
     with pytest.raises(DemdtInputError, match="impact_window"):
         DrumCase(impact_window=0.9)
+    with pytest.raises(DemdtInputError, match="impact_window.*gives 0 contact samples"):
+        DrumCase(impact_window=1e-6).script(4e-6, 0.6, 0.0015)
+
 
 
 def test_a_snapshot_cut_short_ends_the_list():

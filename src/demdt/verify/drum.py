@@ -51,10 +51,10 @@ import numpy as np
 
 from demdt.engines import get_engine
 from demdt.errors import DemdtInputError, check_real
+from demdt.laws.hertz import contact_time, hertz_coefficient
 from demdt.model.contactset import ContactSet, ParticleClass, Wall
 from demdt.model.materials import Material, check_restitution
 from demdt.model.presets import get_preset
-from demdt.laws.hertz import contact_time, hertz_coefficient
 from demdt.verify import impacts
 from demdt.verify.case import CaseRun, failed_run
 from demdt.verify.cases import register
@@ -100,10 +100,12 @@ IMPACT_WINDOW = 1 / 6
 """The share of a run, at its end, whose contacts are dumped for the impact spectrum (0.1 s of the quick
 0.6 s run, 0.33 s of the default 2 s: about 12 500 and 42 000 samples)."""
 SAMPLES_PER_CONTACT = 2.5
-"""The impact sample interval is the shortest contact time (ball-ball at the top speed) over this: every
-collision is seen at least twice (once at most for those beyond 2.5^5 ~ 100 x the top speed)."""
-MAX_IMPACT_SAMPLES = 100_000
-"""The most contact samples a run may dump (about 300 MB of text for the default drum's ~18 contacts)."""
+"""The impact sample interval is the shortest contact time (ball-ball at the top speed) over this: a
+collision at the top speed spans 2.5 intervals, so it is seen at least twice; t_c falls as v^(-1/5), so
+only an impact 2.5^5 ~ 100 times faster than the top speed could fall between two samples."""
+MAX_IMPACT_SAMPLES = 50_000
+"""The most contact samples a run dumps (0.41 s at 8.2 us; about 150 MB of text for the default drum's ~18
+contacts): a longer window is cut to its last this many samples."""
 IMPACT_FLOOR = 1e-3
 """Impacts below this fraction of :attr:`DrumCase.impact_threshold` are the resting charge's contacts
 closing and opening again (normal speeds under ~1 cm/s): kept in the histogram, left out of the statistics."""
@@ -345,15 +347,15 @@ class DrumCase:
         return "\n".join(lines) + "\n"
 
     def _impact_steps(self, time_step: float, steps: int, every: int) -> tuple[int, int]:
-        """(the spectrum window's steps, from a multiple of the thermo interval to the end; its dump
-        interval, steps)."""
-        window = steps - min(steps // every, round((1 - self.impact_window) * steps / every)) * every
-        window = max(window, 1)
+        """(the spectrum window's steps, from a multiple of the thermo interval to the end, at most
+        :data:`MAX_IMPACT_SAMPLES` samples; its dump interval, steps)."""
         impact_every = max(1, round(self.impact_sample_interval / time_step))
-        if window // impact_every > MAX_IMPACT_SAMPLES:
+        start = min(steps // every, round((1 - self.impact_window) * steps / every)) * every
+        start = max(start, -(-(steps - MAX_IMPACT_SAMPLES * impact_every) // every) * every)
+        window = steps - start
+        if window // impact_every < 2:
             raise DemdtInputError("impact_window", self.impact_window,
-                                  f"gives {window // impact_every} contact samples; at most {MAX_IMPACT_SAMPLES} "
-                                  "(shorten the run or the window)")
+                                  f"gives {window // impact_every} contact samples for this run; at least 2")
         return window, impact_every
 
 
