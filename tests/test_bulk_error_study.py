@@ -20,7 +20,7 @@ def _rungs(rows):
     """Rungs with the given (case, verdict, restitution error, spin error, bulk relative difference)."""
     out = []
     for case, verdict, e_rest, e_spin, rel in rows:
-        d = dict(case=case, rung="r", verdict=verdict, max_abs_relative_difference=rel, max_abs_z=1.0)
+        d = dict(case=case, rung="r", verdict=verdict, bulk_difference_percent=100.0 * rel, max_abs_z=1.0)
         for m in M.METRICS:
             d[f"err_{m}"] = np.nan
         d["err_restitution"], d["err_spin"] = e_rest, e_spin
@@ -117,3 +117,13 @@ def test_quick_study_in_liggghts(liggghts_available, tmp_path, capsys):
                  "--cache", str(tmp_path / "cache")]) == 0
     again = json.loads(capsys.readouterr().out)
     assert [r["max_abs_z"] for r in again["rungs"]] == [r["max_abs_z"] for r in out["rungs"]]
+
+
+def test_a_refused_cache_leaves_no_output_directory_behind(capsys, tmp_path):
+    out = tmp_path / "new" / "out"
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    assert main(["study", "bulk-error", "--quick", "--out", str(out), "--cache", str(blocker / "x")]) == 2
+    err = capsys.readouterr().err
+    assert "--cache" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "new").exists()        # the --out it made first is removed again

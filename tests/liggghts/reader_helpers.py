@@ -85,3 +85,19 @@ def expect_error(tmp_path: Path, text: str, *fragments: str, line: int | None = 
     for frag in fragments:
         assert frag in msg, msg
     return err
+
+
+def contact_pair(r, c):
+    """The demdt Pair of contact ``c`` of check result ``r``, rebuilt from its classes (density, radius,
+    restitution, friction; E = 50 MPa, nu = 0.3, the test scripts' materials): what check simulated,
+    for comparing check's scaled answers with a direct recommend call."""
+    from demdt import Material, Pair
+
+    a = r.particle_classes[c.class_a]
+    m = Material(a.density, 5e7, 0.3, c.restitution)
+    if c.class_b is None:
+        return Pair.sphere_wall(m, a.radius, Material(1.0, 5e7, 0.3, c.restitution), restitution=c.restitution,
+                                friction=c.friction)
+    b = r.particle_classes[c.class_b]
+    return Pair.spheres(m, a.radius, Material(b.density, 5e7, 0.3, c.restitution), b.radius,
+                        restitution=c.restitution, friction=c.friction)

@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 
 from demdt.liggghts.check import EXIT_CODES, check_script, format_check
+from reader_helpers import contact_pair
 
 SCRIPTS = Path(__file__).resolve().parent / "scripts" / "check"
 CASES = Path(__file__).resolve().parent / "scripts" / "cases"
@@ -165,7 +166,7 @@ def test_twenty_classes_every_contact_and_scaled_steps_match_recommend():
     assert r.status == "too-large"
     for k in (3, 150, 229):
         c = r.contacts[k]
-        pair = _pair_of(r, c)
+        pair = contact_pair(r, c)
         direct = recommend([pair], velocity=r.velocity_range_m_s, speeds=3, phases=8, rules_table=False,
                            impact_angle=(0.0, 80.0))
         assert c.recommended_dt_s == pytest.approx(direct.dt_s, rel=1e-9)
@@ -174,19 +175,6 @@ def test_twenty_classes_every_contact_and_scaled_steps_match_recommend():
     smallest = min(range(20), key=lambda k: r.particle_classes[k].radius)
     b = r.contacts[r.binding_contact_index]
     assert (b.class_a, b.class_b) == (smallest, smallest)
-
-
-def _pair_of(r, c):
-    from demdt import Material, Pair
-
-    a = r.particle_classes[c.class_a]
-    m = Material(a.density, 5e7, 0.3, c.restitution)
-    if c.class_b is None:
-        return Pair.sphere_wall(m, a.radius, Material(1.0, 5e7, 0.3, c.restitution), restitution=c.restitution,
-                                friction=c.friction)
-    b = r.particle_classes[c.class_b]
-    return Pair.spheres(m, a.radius, Material(b.density, 5e7, 0.3, c.restitution), b.radius,
-                        restitution=c.restitution, friction=c.friction)
 
 
 # ---------------------------------------------------------------------------------------

@@ -19,7 +19,7 @@ from demdt.advisor import recommend
 from demdt.liggghts import Tangential, parse_text
 from demdt.liggghts.check import check_script, format_check
 from demdt.model.options import DEFAULT_ANGLES, DEFAULT_ANGLE_RANGE, DEFAULT_METRICS, RunOptions
-from reader_helpers import CHECK_CASES, no_hang  # noqa: F401
+from reader_helpers import CHECK_CASES, contact_pair, no_hang  # noqa: F401
 
 BASE = (CHECK_CASES / "base.in").read_text()
 QUICK = dict(velocities=(0.5, 2.0), speeds=3, phases=8)
@@ -58,7 +58,7 @@ def test_defaults_are_the_run_options_of_recommend(tmp_path):
     assert all(c.tangential == "history" and c.tangential_spring and c.friction == 0.5 for c in r.contacts)
     # every contact's step is recommend's on its own pair with the same question
     c = r.contacts[1]
-    pair = _pair(r, c)
+    pair = contact_pair(r, c)
     direct = recommend([pair], velocity=QUICK["velocities"], speeds=3, phases=8, impact_angle=DEFAULT_ANGLE_RANGE,
                        rules_table=False)
     assert c.recommended_dt_s == pytest.approx(direct.dt_s, rel=1e-12)
@@ -76,7 +76,7 @@ def test_tangential_mode_lowers_the_stability_limit(tmp_path):
     for c, h, o in zip(oblique.contacts, head_on.contacts, off.contacts):
         assert c.tangential_spring and not h.tangential_spring and not o.tangential_spring
         assert o.stability_limit_s == pytest.approx(h.stability_limit_s, rel=1e-12)
-        pair = _pair(oblique, c)
+        pair = contact_pair(oblique, c)
         for r, angle in ((c, DEFAULT_ANGLE_RANGE), (h, 0.0)):
             direct = recommend([pair], velocity=QUICK["velocities"], speeds=3, phases=8, impact_angle=angle,
                                rules_table=False)
@@ -122,7 +122,7 @@ def test_oblique_similarity_groups_give_the_steps_of_direct_calls(tmp_path):
     bad = max(r.contacts, key=lambda c: c.script_worst_error_percent)
     assert f"% {bad.script_worst_metric} error for {bad.label} at " in r.message
     for c in r.contacts:
-        direct = recommend([_pair(r, c)], velocity=(0.5, 2.0), speeds=2, phases=6, impact_angle=DEFAULT_ANGLE_RANGE,
+        direct = recommend([contact_pair(r, c)], velocity=(0.5, 2.0), speeds=2, phases=6, impact_angle=DEFAULT_ANGLE_RANGE,
                            angles=3, metric="restitution,spin", rules_table=False)
         assert c.recommended_dt_s == pytest.approx(direct.dt_s, rel=1e-9)
         assert c.recommended_error_percent == pytest.approx(direct.predicted_error_percent, rel=1e-9)
@@ -160,17 +160,6 @@ def test_cli_flags_are_recommends(tmp_path, capsys):
         assert main(["check", str(path), flag, value]) == 2
         err = capsys.readouterr().err
         assert flag in err and len(err.strip().splitlines()) == 1
-
-
-def _pair(r, c):
-    a = r.particle_classes[c.class_a]
-    m = Material(a.density, 5e7, 0.3, c.restitution)
-    if c.class_b is None:
-        return Pair.sphere_wall(m, a.radius, Material(1.0, 5e7, 0.3, c.restitution), restitution=c.restitution,
-                                friction=c.friction)
-    b = r.particle_classes[c.class_b]
-    return Pair.spheres(m, a.radius, Material(b.density, 5e7, 0.3, c.restitution), b.radius,
-                        restitution=c.restitution, friction=c.friction)
 
 
 @pytest.mark.engine

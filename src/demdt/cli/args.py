@@ -100,7 +100,7 @@ def add_run_arguments(p: argparse.ArgumentParser, fields: tuple[str, ...] = QUES
         "target_error": "admissible error, e.g. 5%% or 0.05 (default 5%%)",
         "phase": "worst (default), mean, or a fixed contact phase in [0, 1) (0 = the paper)",
         "metric": "the error(s) the step is held to, one or a comma-separated list: " + METRICS.listing(
-            DEFAULT_METRICS) + "; every metric's error is reported anyway",
+            DEFAULT_METRICS) + "; recommend also reports every metric's error at its step",
         "speeds": f"speeds over the range, geometric (default 5, at most {MAX_SPEEDS})",
         "phases": f"contact phases k/N (default 24, at most {MAX_PHASES})",
         "impact_angle": f"impact angles from the normal, a range lo..hi or one angle in [0, 90) degrees, e.g. "

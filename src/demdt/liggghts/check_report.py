@@ -78,7 +78,8 @@ def _tangential_line(r: ScriptCheck) -> str:
     for c in r.contacts:
         text = TANGENTIAL_NAMES[c.tangential] + ("" if c.tangential_damping else ", tangential_damping off")
         if c.tangential == "history" and not c.tangential_spring:
-            text += " with mu = 0: head-on equivalent"
+            text += (" with mu = 0: head-on equivalent" if not c.friction > 0 else
+                     f" with mu = {c.friction:g}, checked head-on only (impact angle 0)")
         used.setdefault(text, None)
     if not used:
         return "tangential: no contact checked"

@@ -67,10 +67,12 @@ SEVERE = "severe"
 
 @dataclass(frozen=True)
 class BulkErrorStudy:
-    """rungs : one row per case and rung (step, its ratio to t_c, to the binary collision's stability
-    limit and to the packing's estimated one (:func:`packing_limit`, the bed only), status, verdict, largest |z| and |relative difference| over the judged observables, and the noise
-    floor of the observable with that largest difference (SIGNIFICANCE combined standard errors over
-    |reference|), every metric's error in %); observed : one row per rung and observable;
+    """rungs : one row per case and rung: the step, its ratio to t_c, to the binary collision's stability
+    limit and to the packing's estimated one (:func:`packing_limit`, the bed only), status, verdict,
+    ``max_abs_z`` and ``bulk_difference_percent`` (the largest |z| and |relative difference|, %, over the
+    judged observables), ``noise_floor_percent`` (SIGNIFICANCE combined standard errors over |reference|
+    of the observable with that largest difference, %), and ``err_<metric>`` every metric's error (%);
+    observed : one row per rung and observable (``relative_difference`` a fraction);
     separation, tracking : per metric (module doc); settings, timings : what was run."""
 
     rungs: pd.DataFrame
@@ -190,7 +192,7 @@ def _rows(name, case, ladder, runs):
                           dt_over_tc=rung.time_step / t_c, dt_over_stability=rung.time_step / t_stab,
                           dt_over_packing_limit=rung.time_step / t_pack, status=run.status, message=run.message,
                           wall_time_s=run.wall_time_s, steps=ladder.steps(rung), verdict=verdict, max_abs_z=z,
-                          max_abs_relative_difference=rel, relative_noise_floor=noise,
+                          bulk_difference_percent=100.0 * rel, noise_floor_percent=100.0 * noise,
                           largest_difference_in=top.name if top is not None else "",
                           **{f"err_{m}": (np.nan if e is None else e) for m, e in err.items()}))
         for o in rows.values():
@@ -226,13 +228,13 @@ def separation(rungs: pd.DataFrame) -> pd.DataFrame:
 
 
 def tracking(rungs: pd.DataFrame) -> pd.DataFrame:
-    """Per metric, over the rungs that ran ok: the median and range of (largest bulk relative difference
-    in %) / (metric error in %) — 1 when the binary metric's error is the size of the bulk error."""
+    """Per metric, over the rungs that ran ok: the median and range of (largest bulk relative difference,
+    ``bulk_difference_percent``) / (metric error in %) — 1 when the binary metric's error is the size of the bulk error."""
     pts = rungs[(rungs.verdict.isin(["holds", "differs"]))]
     out = []
     for m in M.METRICS:
         e = pts[f"err_{m}"].to_numpy(float)
-        b = 100.0 * pts.max_abs_relative_difference.to_numpy(float)
+        b = pts.bulk_difference_percent.to_numpy(float)
         ok = np.isfinite(e) & (e > 0) & np.isfinite(b)
         r = b[ok] / e[ok]
         out.append(dict(metric=m, rungs=int(ok.sum()),

@@ -19,6 +19,18 @@ from ..verify.ladder import SIGNIFICANCE
 from . import bulk_error as B
 from .report import _RC, _mpl, _table, save_figure
 
+def _log_ticks(plt, axis, values) -> None:
+    """Label a log axis readably: the minor ticks too when the data span less than a decade (else only
+    the decades would be labelled, and maybe none)."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v) & (v > 0)]
+    if v.size and v.max() / v.min() < 10.0:
+        axis.set_minor_formatter(plt.matplotlib.ticker.LogFormatterSciNotation(labelOnlyBase=False,
+                                                                               minor_thresholds=(2, 0.5)))
+    else:
+        axis.set_minor_formatter(plt.NullFormatter())
+
+
 _CASE_STYLE = {"drum": dict(color="C0", marker="o"), "hopper": dict(color="C1", marker="s"),
                "bed": dict(color="C2", marker="^")}
 SEVERE_Z = 100.0
@@ -48,8 +60,8 @@ def _fig_metrics(plt, study):
             ax.axvline(thr, color="C3", lw=0.9, ls="--")
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.xaxis.set_minor_formatter(plt.NullFormatter())
-        ax.set_title(f"{m}: {int(sep.loc[m, 'misclassified'])} of {int(sep.loc[m, 'of'])} misplaced", fontsize=9.5)
+        _log_ticks(plt, ax.xaxis, pts[f"err_{m}"])
+        ax.set_title(f"{m}: {int(sep.loc[m, 'misclassified'])} of {int(sep.loc[m, 'of'])} misclassified", fontsize=9.5)
         ax.set_xlabel(f"{m} error at the rung's step (%)")
         ax.set_ylabel("largest bulk |z| (x: not ok)")
     axes.flat[0].legend(fontsize=7)
@@ -65,14 +77,14 @@ def _fig_metrics(plt, study):
 def _fig_dt(plt, study):
     r = study.rungs[study.rungs.verdict != "reference"]
     cases = list(dict.fromkeys(r.case))
-    fig, axes = plt.subplots(1, len(cases), figsize=(5.0 * len(cases), 4.2), squeeze=False)
+    fig, axes = plt.subplots(1, len(cases), figsize=(5.0 * len(cases), 4.8), squeeze=False)
     shown = ("restitution", "spin", "tangential-restitution", "peak-force")
     for ax, case in zip(axes[0], cases):
         g = r[r.case == case].sort_values("dt_over_tc")
         ok = g.verdict != B.SEVERE
-        ax.plot(g.dt_over_tc[ok], 100 * g.max_abs_relative_difference[ok], "k-o", lw=2, ms=5,
+        ax.plot(g.dt_over_tc[ok], g.bulk_difference_percent[ok], "k-o", lw=2, ms=5,
                 label="bulk: largest |relative difference| (%)")
-        ax.fill_between(g.dt_over_tc[ok], 1e-3, 100 * g.relative_noise_floor[ok], color="0.6", alpha=0.3,
+        ax.fill_between(g.dt_over_tc[ok], 1e-3, g.noise_floor_percent[ok], color="0.6", alpha=0.3,
                         label=f"its noise: {SIGNIFICANCE:g} sigma (%)")
         for x in g.dt_over_tc[~ok]:
             ax.axvline(x, color="k", lw=1.5, ls="-.", label="bulk run not ok" if x == g.dt_over_tc[~ok].iloc[0] else None)
@@ -84,14 +96,18 @@ def _fig_dt(plt, study):
             ax.plot(g.dt_over_tc, g[f"err_{m}"], ls="--", marker=".", color=f"C{i}", label=f"{m} error (%)")
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.xaxis.set_minor_formatter(plt.NullFormatter())
+        _log_ticks(plt, ax.xaxis, g.dt_over_tc)
         ax.set_ylim(bottom=0.1)
         ax.set_xlabel("dt / t_c (t_c at the top speed)")
         ax.set_title(case, fontsize=10)
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    return fig, r[["case", "rung", "dt_over_tc", "verdict", "max_abs_relative_difference", "largest_difference_in",
-                  "relative_noise_floor"] + [f"err_{m}" for m in shown]]
+    handles = {}
+    for ax in axes[0]:                        # one legend for the panels, below them
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(lab, h)
+    fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=4, fontsize=7.5)
+    fig.tight_layout(rect=(0, 0.12, 1, 1))
+    return fig, r[["case", "rung", "dt_over_tc", "verdict", "bulk_difference_percent", "largest_difference_in",
+                  "noise_floor_percent"] + [f"err_{m}" for m in shown]]
 
 
 def write_report(study, out_dir) -> dict:
@@ -115,7 +131,7 @@ def write_report(study, out_dir) -> dict:
         csvs.append(str(out / f"{tname}.csv"))
     (out / "settings.json").write_text(json.dumps(dict(settings=study.settings, timings=study.timings), indent=2))
     rung_cols = ["case", "rung", "dt_s", "dt_over_tc", "dt_over_stability", "dt_over_packing_limit", "steps", "wall_time_s", "status", "verdict", "max_abs_z",
-                 "max_abs_relative_difference", "largest_difference_in", "relative_noise_floor"] + [f"err_{m}" for m in M.METRICS]
+                 "bulk_difference_percent", "largest_difference_in", "noise_floor_percent"] + [f"err_{m}" for m in M.METRICS]
     html = render("bulk_error.html.j2", settings=study.settings, timings=study.timings,
                   rungs=_table(study.rungs, rung_cols), separation=_table(study.separation),
                   tracking=_table(study.tracking), figures=sections, table_names=list(study.tables()),

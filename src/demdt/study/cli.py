@@ -33,12 +33,12 @@ def configure_parser(p) -> None:
                      "Euler. 'chung-ooi': Chung & Ooi's (2011) eight benchmark impacts at dt -> 0 against their closed "
                      "forms, then each test's error against dt for every integrator with demdt's recommended step. "
                      "'bulk-error': the verify cases (drum, hopper, bed) run in LIGGGHTS at a ladder of steps, "
-                     "against every binary-collision metric's error at those steps (about 15 min on 2 cores). "
+                     "against every binary-collision metric's error at those steps (10-20 min on 2 cores). "
                      "Writes report.html (self-contained), PNG figures and CSV data.")
     p.add_argument("name", choices=list(STUDIES), help="the study to run: " + ", ".join(STUDIES))
     p.add_argument("--out", default=None, metavar="DIR",
                    help="output directory (created if missing; default ./demdt-NAME-study)")
-    p.add_argument("--quick", action="store_true", help="coarse grids (a few seconds; for tests and a first look)")
+    p.add_argument("--quick", action="store_true", help="coarse grids or the shortest runs (seconds; for tests and a first look)")
     p.add_argument("--json", action="store_true", help="print a JSON summary (claims, files, timings) on stdout")
     p.add_argument("--jobs", default="1", metavar="N",
                    help="bulk-error only: LIGGGHTS runs at a time (default 1)")
@@ -65,15 +65,21 @@ def run(args) -> int:
     elif args.jobs != "1" or args.cache is not None:
         raise DemdtInputError("--jobs" if args.jobs != "1" else "--cache", args.jobs if args.jobs != "1" else args.cache,
                               f"only the studies that run LIGGGHTS take it: {', '.join(RUNS_ENGINE)}")
+    created = []        # directories made here, removed again if a later one is refused
     for flag, where in (("--out", out_arg), ("--cache", args.cache)):
         if where is None:
             continue
         try:  # fail before the study runs, not after
-            Path(where).mkdir(parents=True, exist_ok=True)
-            probe = Path(where) / ".demdt-write-test"
+            path = Path(where)
+            missing = [q for q in (path, *path.parents) if not q.exists()]
+            path.mkdir(parents=True, exist_ok=True)
+            created += reversed(missing)
+            probe = path / ".demdt-write-test"
             probe.write_text("")
             probe.unlink()
         except OSError as exc:
+            for q in reversed(created):
+                q.rmdir()
             raise DemdtInputError(flag, str(where), f"cannot write there ({exc.strerror or exc})") from None
     t0 = time.perf_counter()
     study = getattr(importlib.import_module(study_module, __package__), study_function)(quick=bool(args.quick),
@@ -138,9 +144,9 @@ def _bulk_error_summary(study, args) -> dict:
     n = int((study.rungs.verdict != "reference").sum())
     print(f"demdt study bulk-error{' (quick)' if args.quick else ''}: {n} rungs of "
           f"{', '.join(dict.fromkeys(study.rungs.case))} against t_c/50")
-    print(f"{'metric':<24}  {'misplaced':>9}  {'threshold %':>11}  {'bulk/metric':>11}")
+    print(f"{'metric':<24}  {'misclassified':>13}  {'threshold %':>11}  {'bulk/metric':>11}")
     for _, r in sep.iterrows():
-        print(f"{r.metric:<24}  {_num(r.misclassified):>9}  {_num(r.threshold_percent):>11}  {_num(r.median_ratio):>11}")
+        print(f"{r.metric:<24}  {_num(r.misclassified):>13}  {_num(r.threshold_percent):>11}  {_num(r.median_ratio):>11}")
     return {}
 
 

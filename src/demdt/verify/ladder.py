@@ -47,7 +47,7 @@ RUNG_ROLES = {
     "2x": "twice demdt's recommendation",
     "0.5x": "half demdt's recommendation",
     "rayleigh": f"EDEM's {EDEM_RAYLEIGH_FRACTION:.0%} of the Rayleigh time",
-    "t_c/50": f"t_c/{1 / MERCURY_FRACTION:.0f} (MercuryDPM, MFiX), the reference",
+    "t_c/50": f"t_c/{1 / MERCURY_FRACTION:.0f} (MercuryDPM, MFiX): the full ladder's reference",
 }
 """The rungs of a ladder, in order, with what each step is."""
 

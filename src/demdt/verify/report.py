@@ -113,8 +113,6 @@ def spectra(result) -> dict:
 # ----------------------------------------------------------------------------- HTML
 def _plot_spectrum(plt, per: dict) -> bytes:
     """A step histogram per rung: events per second and per bin against the energy (log axes)."""
-    import io
-
     import numpy as np
 
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
@@ -132,6 +130,13 @@ def _plot_spectrum(plt, per: dict) -> bytes:
     ax.set_xlabel("impact energy (J)")
     ax.set_ylabel("events per second and bin")
     ax.legend(fontsize=7)
+    return _png(plt, fig)
+
+
+def _png(plt, fig) -> bytes:
+    """``fig`` laid out, as PNG bytes (100 dpi), and closed."""
+    import io
+
     fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=100)
@@ -140,8 +145,6 @@ def _plot_spectrum(plt, per: dict) -> bytes:
 
 
 def _plot(plt, result, name) -> bytes:
-    import io
-
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     ref = next((o for o in result.rung(result.ladder.reference.role).observed if o.name == name), None)
     if ref is not None and math.isfinite(ref.stderr):
@@ -166,11 +169,7 @@ def _plot(plt, result, name) -> bytes:
     ax.set_ylabel(name)
     ax.set_title(result.observables[name], fontsize=8)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100)
-    plt.close(fig)
-    return buf.getvalue()
+    return _png(plt, fig)
 
 
 def check_output_dir(path) -> Path:
