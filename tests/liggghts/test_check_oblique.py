@@ -194,5 +194,6 @@ def test_check_and_recommend_on_the_command_line_agree_on_the_same_contacts(tmp_
                  "--restitution", "0.5", "--friction", "0.5", "--radius", "2mm", "--wall", *question, "--json"]) == 0
     rec = json.loads(capsys.readouterr().out)
     assert check["impact_angles_deg"] == rec["impact_angles_deg"] and check["metric"] == rec["metric"]
+    assert check["metrics"] == list(rec["metrics"])
     assert check["recommended_dt_s"] == pytest.approx(rec["dt_s"], rel=1e-12)
     assert check["binding_angle_deg"] == rec["binding"]["impact_angle_deg"]

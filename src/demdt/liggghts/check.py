@@ -214,6 +214,7 @@ class ScriptCheck:
     def to_dict(self) -> dict:
         d = asdict(self)
         d["exit_code"] = self.exit_code
+        d["metrics"] = self.metric.split(",")     # as recommend's JSON has it
         d["particle_classes"] = [
             {"atom_type": c.atom_type, "radius_m": c.radius, "density_kg_m3": c.density,
              "source": str(c.source_line)} for c in self.particle_classes]
@@ -673,8 +674,9 @@ def _known_verdict(rows, rec_dt, tgt, v_lo, v_hi, worst) -> str:
         return (f"timestep {_fmt(r.timestep_s)} stays below {tgt:g} % at the speeds and phases checked, but "
                 f"{r.label} needs at most {_fmt(r.recommended_dt_s)}, the largest step for which every smaller "
                 f"step is safe too; the error oscillates with dt, so use at most {_fmt(rec_dt)}")
+    speeds = f"{v_lo:g}-{v_hi:g} m/s (worst at the speeds checked " if v_lo != v_hi else f"{v_hi:g} m/s (worst "
     return (f"timestep {_fmt(max(r.timestep_s for r in rows))} keeps the error below {tgt:g} % for all "
-            f"{len(rows)} contact(s) at {v_lo:g}-{v_hi:g} m/s (worst at the speeds checked "
+            f"{len(rows)} contact(s) at {speeds}"
             f"{_pct(worst.script_worst_error_percent, tgt)}; "
             f"{_fmt(rec_dt)} would still be safe)")
 

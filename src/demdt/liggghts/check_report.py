@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from ..cli.format import format_angles
+from ..cli.format import format_angles, format_speeds
 from .check import LIGGGHTS_HERTZ_FACTOR, ScriptCheck, _fmt, _len, _pct
 
 HEADLINES = {"ok": "OK", "marginal": "MARGINAL", "too-large": "TIME STEP TOO LARGE", "unreachable": "NO SAFE STEP",
@@ -19,7 +19,7 @@ def format_check(r: ScriptCheck) -> str:
     lines = [
         f"demdt check {r.script}",
         f"  {_law_line(r)}",
-        f"  speeds {r.velocity_range_m_s[0]:g}-{r.velocity_range_m_s[1]:g} m/s ({r.velocity_note}); "
+        f"  {format_speeds(r.velocity_range_m_s)} ({r.velocity_note}); "
         f"{format_angles(r.impact_angles_deg)}; target {r.target_error_percent:g} % ({_metric_text(r.metric)}), "
         f"phase {r.phase}",
         f"  {_tangential_line(r)}",
