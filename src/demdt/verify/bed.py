@@ -47,7 +47,8 @@ from demdt.model.materials import Material
 from demdt.verify.case import CaseRun
 from demdt.verify.cases import register
 from demdt.verify.granular import (GRAVITY, check_bead_fields, default_glass, lattice_fill,
-                                   material_lines, run_case_script, thermo_columns, triangle_mesh)
+                                   bead_box_lines, bead_lines, run_case_script, script_steps, thermo_columns,
+                                   triangle_mesh)
 
 BLOW_UP_FACTOR = 10.0
 RESIDUAL_WINDOW = 0.8
@@ -175,30 +176,16 @@ class BedCase:
 
     def script(self, time_step: float, simulated_time: float, sample_interval: float, *, dumps: bool = True) -> str:
         """A complete LIGGGHTS 3.8 input: settle ``settle_time``, then press and hold ``simulated_time``."""
-        dt = check_real("time_step", time_step, low=0.0)
-        t = check_real("simulated_time", simulated_time, low=0.0)
-        ts = check_real("sample_interval", sample_interval, low=dt, low_open=False, high=t)
-        settle, steps = max(1, round(self.settle_time / dt)), max(1, round(t / dt))
-        if settle + steps > 50_000_000:
-            raise DemdtInputError("time_step", time_step, f"gives {settle + steps} steps; at most 5e7")
-        every = max(1, round(ts / dt))
+        dt, settle, steps, every = script_steps(time_step, simulated_time, sample_interval, self.settle_time)
         r, w, m = self.bead_radius, self.box_width, self.material
         top = self.lattice_top
         force = self.pressure * w * w
-        lines = [f"log {LOG_FILE}", "units si", "atom_style granular", "atom_modify map array",
-                 "boundary f f f", "newton off", "communicate single vel yes",
-                 f"region domain block {-w / 2 - r:.9g} {w / 2 + r:.9g} {-w / 2 - r:.9g} {w / 2 + r:.9g} "
-                 f"{-2 * r:.9g} {top + 2 * r:.9g} units box",
-                 "create_box 2 domain", f"neighbor {r:.9g} bin", "neigh_modify delay 0"]
-        lines += material_lines(m, m.friction, m.restitution, 2)
-        lines += [f"timestep {dt:.12g}", f"fix gravi all gravity {GRAVITY} vector 0.0 0.0 -1.0"]
+        lines = bead_box_lines(LOG_FILE, m, r, w, -2 * r, top + 2 * r, dt)
         walls = (("xplane", -w / 2), ("xplane", w / 2), ("yplane", -w / 2), ("yplane", w / 2), ("zplane", 0.0))
         for k, (axis, pos) in enumerate(walls):
             lines.append(f"fix wall{k} all wall/gran model hertz tangential history primitive type 2 {axis} {pos:.12g}")
-        lines += [f"create_atoms 1 single {x:.12g} {y:.12g} {z:.12g} units box" for x, y, z in self.initial_positions()]
-        lines += [f"set group all diameter {2 * r:.12g}", f"set group all density {m.density:.12g}",
-                  "fix integr all nve/sphere", "compute rke all erotate/sphere",
-                  "compute pgl all pair/gran/local " + " ".join(PAIR_KEYWORDS),
+        lines += bead_lines(self.initial_positions(), r, m.density)
+        lines += ["compute pgl all pair/gran/local " + " ".join(PAIR_KEYWORDS),
                   "thermo_style custom step atoms ke c_rke", "thermo_modify lost ignore norm no", f"thermo {every}",
                   f"run {settle}",
                   # the plate starts one radius above the highest bead of the settled bed

@@ -1,5 +1,7 @@
 """Pieces shared by the hopper and packed-bed cases of `demdt verify` (LIGGGHTS 3.8, SI units).
 
+* :func:`script_steps`, :func:`bead_box_lines`, :func:`bead_lines`: a settle-then-run bead script's step
+  counts (checked), its opening (SI granular set-up, box, materials, step, gravity) and its beads;
 * :func:`material_lines`: the ``fix property/global`` lines of one material for every atom type, the
   Hertz-Mindlin pair style (``pair_style gran model hertz tangential history``), as in the drum case;
 * :func:`default_glass`, :func:`lattice_fill`: the cases' glass and their deterministic filling;
@@ -31,7 +33,8 @@ from demdt.verify.drum import GRAVITY, HARD_PARTICLES_MODULUS, JITTER, LATTICE_S
 from demdt.verify.stl import DrumMesh
 
 __all__ = ["GRAVITY", "material_lines", "triangle_mesh", "thermo_columns", "run_case_script", "ScriptRun",
-           "COUNT_LIMIT", "lattice_fill", "default_glass"]
+           "COUNT_LIMIT", "lattice_fill", "default_glass", "script_steps", "bead_box_lines", "bead_lines",
+           "MAX_SCRIPT_STEPS"]
 
 COUNT_LIMIT = 10**9
 """The largest count (beads, steps, runs, processes) a case field takes."""
@@ -70,6 +73,46 @@ def lattice_fill(n: int, radius: float, width: float, seed: int) -> np.ndarray:
     pos = np.array(grid[:n])
     rng = np.random.default_rng(seed)
     return pos + rng.uniform(-JITTER * r, JITTER * r, size=pos.shape)
+
+
+MAX_SCRIPT_STEPS = 50_000_000
+"""The most steps (settling + run) a bead case's script may take."""
+
+
+def script_steps(time_step, simulated_time, sample_interval, settle_time: float) -> tuple[float, int, int, int]:
+    """(dt in s, settling steps, run steps, thermo interval in steps) of a script that settles for
+    ``settle_time`` s and then runs ``simulated_time`` s, sampled every ``sample_interval`` s (at least
+    dt, at most the run); DemdtInputError naming the argument for bad values or above MAX_SCRIPT_STEPS."""
+    dt = check_real("time_step", time_step, low=0.0)
+    t = check_real("simulated_time", simulated_time, low=0.0)
+    ts = check_real("sample_interval", sample_interval, low=dt, low_open=False, high=t)
+    settle, steps = max(1, round(settle_time / dt)), max(1, round(t / dt))
+    if settle + steps > MAX_SCRIPT_STEPS:
+        raise DemdtInputError("time_step", time_step, f"gives {settle + steps} steps; at most 5e7")
+    return dt, settle, steps, max(1, round(ts / dt))
+
+
+def bead_box_lines(log_file: str, material: Material, radius: float, width: float, z_lo: float, z_hi: float,
+                   time_step: float) -> list[str]:
+    """The opening of a bead case's script: log to ``log_file``, SI granular set-up (serial-safe
+    ``newton off``, ghost velocities), a box ``width`` + 2 ``radius`` wide from ``z_lo`` to ``z_hi`` (m),
+    two atom types of ``material`` (:func:`material_lines`), the step (s) and gravity along -z."""
+    r, w = radius, width
+    lines = [f"log {log_file}", "units si", "atom_style granular", "atom_modify map array",
+             "boundary f f f", "newton off", "communicate single vel yes",
+             f"region domain block {-w / 2 - r:.9g} {w / 2 + r:.9g} {-w / 2 - r:.9g} {w / 2 + r:.9g} "
+             f"{z_lo:.9g} {z_hi:.9g} units box",
+             "create_box 2 domain", f"neighbor {r:.9g} bin", "neigh_modify delay 0"]
+    lines += material_lines(material, material.friction, material.restitution, 2)
+    return lines + [f"timestep {time_step:.12g}", f"fix gravi all gravity {GRAVITY} vector 0.0 0.0 -1.0"]
+
+
+def bead_lines(positions, radius: float, density: float) -> list[str]:
+    """One bead of type 1 at each of ``positions`` (m), of ``radius`` (m) and ``density`` (kg/m^3),
+    integrated by ``nve/sphere``, with the rotational energy as ``c_rke``."""
+    lines = [f"create_atoms 1 single {x:.12g} {y:.12g} {z:.12g} units box" for x, y, z in positions]
+    return lines + [f"set group all diameter {2 * radius:.12g}", f"set group all density {density:.12g}",
+                    "fix integr all nve/sphere", "compute rke all erotate/sphere"]
 
 
 def material_lines(material: Material, friction: float, restitution: float, n_types: int) -> list[str]:

@@ -60,7 +60,8 @@ from demdt.verify.bed import packing_fraction
 from demdt.verify.case import CaseRun
 from demdt.verify.cases import register
 from demdt.verify.granular import (COUNT_LIMIT, GRAVITY, check_bead_fields, default_glass, lattice_fill,
-                                   material_lines, run_case_script, thermo_columns, triangle_mesh)
+                                   bead_box_lines, bead_lines, run_case_script, script_steps, thermo_columns,
+                                   triangle_mesh)
 from demdt.verify.packing import parse_snapshot
 from demdt.verify.stats import block_average
 
@@ -183,30 +184,16 @@ class HopperCase:
     # -- the script ---------------------------------------------------------------------------------
     def script(self, time_step: float, simulated_time: float, sample_interval: float) -> str:
         """A complete LIGGGHTS 3.8 input: settle ``settle_time``, open, discharge ``simulated_time``."""
-        dt = check_real("time_step", time_step, low=0.0)
-        t = check_real("simulated_time", simulated_time, low=0.0)
-        ts = check_real("sample_interval", sample_interval, low=dt, low_open=False, high=t)
-        settle, steps = max(1, round(self.settle_time / dt)), max(1, round(t / dt))
-        if settle + steps > 50_000_000:
-            raise DemdtInputError("time_step", time_step, f"gives {settle + steps} steps; at most 5e7")
-        every = max(1, round(ts / dt))
+        dt, settle, steps, every = script_steps(time_step, simulated_time, sample_interval, self.settle_time)
         r, w = self.bead_radius, self.box_width
         top = self.fill_height + 2 * r
         m = self.material
-        lines = [f"log {LOG_FILE}", "units si", "atom_style granular", "atom_modify map array",
-                 "boundary f f f", "newton off", "communicate single vel yes",
-                 f"region domain block {-w / 2 - r:.9g} {w / 2 + r:.9g} {-w / 2 - r:.9g} {w / 2 + r:.9g} "
-                 f"{-6 * r:.9g} {top:.9g} units box",
-                 "create_box 2 domain", f"neighbor {r:.9g} bin", "neigh_modify delay 0"]
-        lines += material_lines(m, m.friction, m.restitution, 2)
-        lines += [f"timestep {dt:.12g}", f"fix gravi all gravity {GRAVITY} vector 0.0 0.0 -1.0"]
+        lines = bead_box_lines(LOG_FILE, m, r, w, -6 * r, top, dt)
         for k, (axis, pos) in enumerate((("xplane", -w / 2), ("xplane", w / 2), ("yplane", -w / 2), ("yplane", w / 2))):
             lines.append(f"fix side{k} all wall/gran model hertz tangential history primitive type 2 {axis} {pos:.12g}")
         lines.append("fix plug all wall/gran model hertz tangential history primitive type 2 zplane 0.0")
-        lines += [f"create_atoms 1 single {x:.12g} {y:.12g} {z:.12g} units box" for x, y, z in self.initial_positions()]
-        lines += [f"set group all diameter {2 * r:.12g}", f"set group all density {m.density:.12g}",
-                  "fix integr all nve/sphere", "compute rke all erotate/sphere",
-                  "thermo_style custom step atoms ke c_rke", "thermo_modify lost ignore norm no",
+        lines += bead_lines(self.initial_positions(), r, m.density)
+        lines += ["thermo_style custom step atoms ke c_rke", "thermo_modify lost ignore norm no",
                   f"thermo {every}", f"run {settle}",
                   f"write_dump all custom {DUMP_FILE} id x y z radius mass modify format "
                   "\"%d %.12g %.12g %.12g %.12g %.12g\"",
