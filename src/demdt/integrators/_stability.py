@@ -54,3 +54,11 @@ def largest_stable_step(matrix_of_h, omega: float) -> float:
         if hi - lo < 1e-12 * hi:
             break
     return lo / omega
+
+
+def spectral_limit(amplification_matrix, omega_n: float, damping_ratio: float, stiffness_ratio: float = 0.0,
+                   tangential_damping_ratio: float | None = None) -> float:
+    """Largest step (s) for which no mode (:func:`modes`) grows under a scheme's
+    ``amplification_matrix(h omega, zeta)``: the minimum over the modes of :func:`largest_stable_step`."""
+    return min(largest_stable_step(lambda hw, z=z: amplification_matrix(hw, z), w)
+               for w, z in modes(omega_n, damping_ratio, stiffness_ratio, tangential_damping_ratio))

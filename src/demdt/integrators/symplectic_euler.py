@@ -12,7 +12,7 @@ from ..kernels.jit import inline
 from ..kernels.lane import carried_history, current_overlap, drift, keep, kick, kinematics, overlap
 from ..kernels.state import DT, FN, INV_MA, INV_MB, OVERLAP, VA, VB, XA, XB
 from ..laws.kernel import contact_force
-from ._stability import largest_stable_step, modes
+from ._stability import spectral_limit
 
 NAME, CODE, ORDER = "symplectic-euler", 1, 1
 ENGINES = "ESyS-Particle, many in-house codes"
@@ -64,5 +64,4 @@ def stability_limit(omega_n: float, damping_ratio: float, stiffness_ratio: float
                     tangential_damping_ratio: float | None = None) -> float:
     """Largest step (s) for which no mode grows (spectral radius of :func:`amplification_matrix` <= 1,
     bisection to 1e-12), the minimum over the modes (see ``_stability.modes``); undamped: 2/omega."""
-    return min(largest_stable_step(lambda hw, z=z: amplification_matrix(hw, z), w)
-               for w, z in modes(omega_n, damping_ratio, stiffness_ratio, tangential_damping_ratio))
+    return spectral_limit(amplification_matrix, omega_n, damping_ratio, stiffness_ratio, tangential_damping_ratio)
